@@ -1,0 +1,78 @@
+"""Exceptions raised at oceanboat's boundaries.
+
+Every error that a user can cause is an :class:`OceanboatError`. It carries a
+message key and its fields rather than a finished sentence, so that the CLI can
+say it in the user's language (:mod:`oceanboat.i18n`); ``str(error)`` gives
+the English text.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+class OceanboatError(Exception):
+    """Base class of the errors a user can cause (bad input, missing files).
+
+    Parameters
+    ----------
+    key
+        Message key in :data:`oceanboat.i18n.MESSAGES`.
+    **fields
+        Values substituted into the message.
+    """
+
+    def __init__(self, key: str, **fields: Any) -> None:
+        self.key = key
+        self.fields = fields
+        super().__init__(self.message("en"))
+
+    def message(self, lang: str = "en") -> str:
+        """The error's text in ``lang`` (``"en"`` or ``"ru"``)."""
+        from oceanboat.i18n import translate
+
+        return translate(self.key, lang, **self.fields)
+
+
+class ParameterError(OceanboatError, ValueError):
+    """A scene parameter (or a command-line value) is not allowed.
+
+    Parameters
+    ----------
+    parameter
+        Dotted path of the parameter in the scene file, e.g. ``"boat.length"``.
+    value
+        The value that was given, as the user wrote it.
+    key
+        Message key saying what is allowed, e.g. ``"number_range"``.
+    **fields
+        Fields of that message (``low``, ``high``, ``choices``, ...).
+    """
+
+    def __init__(self, parameter: str, value: Any, key: str, **fields: Any) -> None:
+        self.parameter = parameter
+        self.value = value
+        self.reason_key = key
+        super().__init__("parameter_error", parameter=parameter, value=value,
+                         reason=_Reason(key, fields))
+
+
+class _Reason:
+    """A nested message, translated lazily in the language of its parent."""
+
+    def __init__(self, key: str, fields: dict[str, Any]) -> None:
+        self.key = key
+        self.fields = fields
+
+    def render(self, lang: str) -> str:
+        from oceanboat.i18n import translate
+
+        return translate(self.key, lang, **self.fields)
+
+
+class SceneFileError(OceanboatError, ValueError):
+    """A scene file cannot be read or parsed (missing, not TOML, not UTF-8)."""
+
+
+class LLVMNotFoundError(OceanboatError, RuntimeError):
+    """No libLLVM that Dr.Jit 1.5 can use was found (see :mod:`oceanboat.llvm`)."""

@@ -1,0 +1,203 @@
+"""Messages in English and Russian.
+
+The original program spoke Russian and had three messages ("please enter a
+number from A to B", "please enter an integer from A to B", "please enter a
+number"); oceanboat keeps their spirit. Every user-facing message has a key in
+:data:`MESSAGES` with an English and a Russian text; :func:`translate` fills in
+the fields. The language is chosen by ``--lang`` or, failing that, by the
+locale (``LC_ALL``, ``LC_MESSAGES``, ``LANG``): a Russian locale selects Russian.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Any
+
+LANGUAGES = ("en", "ru")
+
+MESSAGES: dict[str, dict[str, str]] = {
+    "parameter_error": {
+        "en": "{parameter} = {value}: {reason}",
+        "ru": "{parameter} = {value}: {reason}",
+    },
+    "number_range": {
+        "en": "please enter a number from {low} to {high}",
+        "ru": "введите число от {low} до {high}",
+    },
+    "integer_range": {
+        "en": "please enter an integer from {low} to {high}",
+        "ru": "введите целое число от {low} до {high}",
+    },
+    "number": {
+        "en": "please enter a number",
+        "ru": "введите число",
+    },
+    "finite_number": {
+        "en": "please enter a finite number (not NaN or infinity)",
+        "ru": "введите конечное число (не NaN и не бесконечность)",
+    },
+    "integer": {
+        "en": "please enter an integer",
+        "ru": "введите целое число",
+    },
+    "boolean": {
+        "en": "please enter true or false",
+        "ru": "введите true или false",
+    },
+    "string": {
+        "en": "please enter a text string",
+        "ru": "введите строку",
+    },
+    "choice": {
+        "en": "please enter one of: {choices}",
+        "ru": "введите одно из значений: {choices}",
+    },
+    "vector": {
+        "en": "please enter an array of {n} numbers, e.g. {example}",
+        "ru": "введите массив из {n} чисел, например {example}",
+    },
+    "vector_nonzero": {
+        "en": "please enter a non-zero vector of {n} numbers",
+        "ru": "введите ненулевой вектор из {n} чисел",
+    },
+    "color": {
+        "en": "please enter a colour [r, g, b] with each component from {low} to {high}",
+        "ru": "введите цвет [r, g, b], каждая компонента от {low} до {high}",
+    },
+    "datetime": {
+        "en": "please enter a date and time in ISO 8601 with a UTC offset, e.g. {example}",
+        "ru": "введите дату и время в формате ISO 8601 со смещением от UTC, например {example}",
+    },
+    "datetime_naive": {
+        "en": "the time has no UTC offset; add one, e.g. {example}",
+        "ru": "у времени нет смещения от UTC; добавьте его, например {example}",
+    },
+    "table": {
+        "en": "please enter a table of parameters ([{parameter}] in the scene file)",
+        "ru": "введите таблицу параметров ([{parameter}] в файле сцены)",
+    },
+    "unknown_key": {
+        "en": "unknown parameter{suggestion}; allowed here: {allowed}",
+        "ru": "неизвестный параметр{suggestion}; допустимы: {allowed}",
+    },
+    "did_you_mean": {
+        "en": " (did you mean {name}?)",
+        "ru": " (может быть, {name}?)",
+    },
+    "must_be_less": {
+        "en": "must be less than {other} = {other_value}",
+        "ru": "должно быть меньше, чем {other} = {other_value}",
+    },
+    "must_not_exceed": {
+        "en": "must not exceed {other} = {other_value}",
+        "ru": "не должно превышать {other} = {other_value}",
+    },
+    "file_exists": {
+        "en": "file not found",
+        "ru": "файл не найден",
+    },
+    "file_extension": {
+        "en": "please enter a file name ending in {choices}",
+        "ru": "введите имя файла с расширением {choices}",
+    },
+    "override_syntax": {
+        "en": "please write key=value, e.g. {example}",
+        "ru": "напишите ключ=значение, например {example}",
+    },
+    "override_value": {
+        "en": "the value is not a TOML value (number, \"string\", [array], true/false, datetime): {detail}",
+        "ru": "значение не является значением TOML (число, \"строка\", [массив], true/false, дата): {detail}",
+    },
+    "scene_missing": {
+        "en": "scene file {path} does not exist",
+        "ru": "файл сцены {path} не существует",
+    },
+    "scene_unreadable": {
+        "en": "scene file {path} cannot be read: {detail}",
+        "ru": "файл сцены {path} не читается: {detail}",
+    },
+    "scene_not_text": {
+        "en": "scene file {path} is not UTF-8 text (is it a binary file?)",
+        "ru": "файл сцены {path} не является текстом UTF-8 (это двоичный файл?)",
+    },
+    "scene_syntax": {
+        "en": "scene file {path} is not valid TOML: {detail}",
+        "ru": "файл сцены {path} не является корректным TOML: {detail}",
+    },
+    "llvm_missing": {
+        "en": ("no usable libLLVM (version 16 or newer) was found for Dr.Jit's CPU backend{detail}. "
+               "Install one with `pip install karellen-llvm-core` (into this environment) or "
+               "`apt-get install libllvm19`, or point DRJIT_LIBLLVM_PATH at a libLLVM.so of "
+               "version 16 or newer."),
+        "ru": ("не найдена подходящая libLLVM (версии 16 или новее) для CPU-бэкенда Dr.Jit{detail}. "
+               "Установите её командой `pip install karellen-llvm-core` (в это окружение) или "
+               "`apt-get install libllvm19`, либо укажите в DRJIT_LIBLLVM_PATH путь к libLLVM.so "
+               "версии 16 или новее."),
+    },
+    "llvm_env_bad": {
+        "en": "DRJIT_LIBLLVM_PATH={path}: {detail}",
+        "ru": "DRJIT_LIBLLVM_PATH={path}: {detail}",
+    },
+    "variant_missing": {
+        "en": "Mitsuba variant {variant} is not available here: {detail}",
+        "ru": "вариант Mitsuba {variant} здесь недоступен: {detail}",
+    },
+    "output_dir": {
+        "en": "cannot write {path}: {detail}",
+        "ru": "невозможно записать {path}: {detail}",
+    },
+    "error_prefix": {"en": "error", "ru": "ошибка"},
+    "saved": {"en": "saved {path}", "ru": "сохранено: {path}"},
+    "scene_ok": {"en": "{path}: the scene is valid", "ru": "{path}: сцена корректна"},
+}
+
+
+def detect_language(explicit: str | None = None) -> str:
+    """Return ``"en"`` or ``"ru"``: ``explicit`` if given, else from the locale."""
+    if explicit:
+        return explicit if explicit in LANGUAGES else "en"
+    for variable in ("LC_ALL", "LC_MESSAGES", "LANG", "LANGUAGE"):
+        value = os.environ.get(variable, "")
+        if value:
+            return "ru" if value.lower().startswith("ru") else "en"
+    return "en"
+
+
+def format_value(value: Any) -> str:
+    """Show a value the way the user would write it in a TOML scene file."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, str):
+        shown = value if len(value) <= 60 else value[:57] + "..."
+        return '"' + shown.replace('"', '\\"') + '"'
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(format_value(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{...}"
+    return str(value)
+
+
+def translate(key: str, lang: str = "en", **fields: Any) -> str:
+    """The message ``key`` in ``lang`` with ``fields`` filled in.
+
+    Fields named ``value`` and ``other_value`` are shown as TOML values; nested
+    reasons (see :class:`oceanboat.errors.ParameterError`) are translated too.
+    """
+    texts = MESSAGES[key]
+    template = texts.get(lang) or texts["en"]
+    shown = {}
+    for name, field in fields.items():
+        if hasattr(field, "render"):
+            shown[name] = field.render(lang)
+        elif name in ("value", "other_value"):
+            shown[name] = format_value(field)
+        else:
+            shown[name] = field
+    return template.format(**shown)

@@ -1,0 +1,37 @@
+"""oceanboat's Mitsuba plugins, installed as ``oceanboat.plugins``.
+
+Call :func:`register` after ``mi.set_variant(...)`` (or use
+:func:`oceanboat.runtime.load_mitsuba`, which does both). It registers, for the
+current variant:
+
+* ``whitted`` — the Whitted ray-tracing integrator (:mod:`.whitted`);
+* ``whitted_material`` — the original's CSurface material (:mod:`.whitted_material`);
+* ``perlin_water`` — the bump-mapped water dielectric (:mod:`.perlin_water`).
+
+Registration is per variant and safe to call twice.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+_PLUGIN_MODULES = ("whitted", "whitted_material", "perlin_water")
+_registered: set[str] = set()
+
+
+def register() -> None:
+    """Register every oceanboat plugin with Mitsuba's current variant."""
+    import mitsuba as mi
+
+    variant = mi.variant()
+    if variant is None or variant in _registered:
+        return
+    for name in _PLUGIN_MODULES:
+        try:
+            module = importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as error:
+            if error.name == f"{__name__}.{name}":
+                continue  # plugin not written yet
+            raise
+        module.register()
+    _registered.add(variant)
