@@ -101,6 +101,14 @@ MESSAGES: dict[str, dict[str, str]] = {
         "en": "please enter a file name ending in {choices}",
         "ru": "введите имя файла с расширением {choices}",
     },
+    "energy_sum": {
+        "en": "kd + ks + kr + kt = {total} exceeds 1: the material would reflect more light than it receives",
+        "ru": "kd + ks + kr + kt = {total} больше 1: материал отражал бы больше света, чем получает",
+    },
+    "texture_unreadable": {
+        "en": "the image file cannot be read as BMP, PNG, JPEG or EXR: {detail}",
+        "ru": "файл изображения не читается как BMP, PNG, JPEG или EXR: {detail}",
+    },
     "override_syntax": {
         "en": "please write key=value, e.g. {example}",
         "ru": "напишите ключ=значение, например {example}",
@@ -150,6 +158,58 @@ MESSAGES: dict[str, dict[str, str]] = {
     "error_prefix": {"en": "error", "ru": "ошибка"},
     "saved": {"en": "saved {path}", "ru": "сохранено: {path}"},
     "scene_ok": {"en": "{path}: the scene is valid", "ru": "{path}: сцена корректна"},
+    # oceanboat.wind (motion models, polar CSV files)
+    "positive_number": {
+        "en": "please enter a finite number greater than 0",
+        "ru": "введите конечное число больше 0",
+    },
+    "polar_header": {
+        "en": ("the polar's first line must be a header starting with one of {choices} "
+               "followed by the true wind speeds; found {found}"),
+        "ru": ("первая строка поляры должна быть заголовком, начинающимся с одного из "
+               "{choices}, за которым следуют скорости истинного ветра; найдено: {found}"),
+    },
+    "polar_not_number": {
+        "en": "line {line} of the polar: {text} is not a number",
+        "ru": "строка {line} поляры: {text} не является числом",
+    },
+    "polar_axis": {
+        "en": ("line {line} of the polar: the {axis} values must be finite, strictly "
+               "increasing and within {low} to {high}"),
+        "ru": ("строка {line} поляры: значения {axis} должны быть конечными, строго "
+               "возрастающими и в пределах от {low} до {high}"),
+    },
+    "polar_row_length": {
+        "en": "line {line} of the polar has {found} cells; the header has {expected}",
+        "ru": "в строке {line} поляры {found} ячеек, а в заголовке {expected}",
+    },
+    "polar_speed": {
+        "en": ("line {line} of the polar: boat speeds must be finite and not negative, "
+               "found {found}"),
+        "ru": ("строка {line} поляры: скорости лодки должны быть конечными и "
+               "неотрицательными, найдено {found}"),
+    },
+    "polar_size": {
+        "en": ("the polar needs at least {rows} true wind angles (rows) and {cols} true wind "
+               "speeds (columns); it has {found_rows} and {found_cols}"),
+        "ru": ("в поляре должно быть не меньше {rows} углов истинного ветра (строк) и {cols} "
+               "скоростей истинного ветра (столбцов); найдено {found_rows} и {found_cols}"),
+    },
+    "polar_unreadable": {
+        "en": "the polar file cannot be read as UTF-8 text: {detail}",
+        "ru": "файл поляры не читается как текст UTF-8: {detail}",
+    },
+    "polar_type": {
+        "en": "please enter the path of a polar CSV file",
+        "ru": "введите путь к CSV-файлу поляры",
+    },
+    # oceanboat.animate (frame files)
+    "frames_exist": {
+        "en": ("{path} already holds {count} frame(s) of this animation; use --resume to "
+               "finish the sequence, or choose another folder"),
+        "ru": ("в папке {path} уже есть кадры этой анимации ({count}); добавьте --resume, "
+               "чтобы досчитать последовательность, или выберите другую папку"),
+    },
 }
 
 

@@ -1,0 +1,715 @@
+"""The boat: hull, mast and sail as trimesh meshes; draft from buoyancy; export.
+
+Frames (see :mod:`oceanboat.frame` for the world frame):
+
+* **Boat frame**: metres, +x toward the bow, +y up, +z to starboard. The
+  origin is on the keel line at the middle of the hull's length: the hull spans
+  x ∈ [−length/2, length/2], and **y = 0 is the lowest point of the keel**.
+* **World frame**: :func:`place_boat` turns the boat frame with
+  :func:`oceanboat.frame.heading_rotation` (bow to compass ``heading_deg``) and
+  moves it so that the keel is ``draft`` metres below the water plane y = 0.
+
+Every mesh has vertex normals (outward), UV coordinates in [0, 1] per part
+(see ``docs/boat.md``) and its parameters in ``mesh.metadata``. Nothing here
+imports Mitsuba: the renderer converts the meshes.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+import tempfile
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from oceanboat.errors import ParameterError
+from oceanboat.frame import heading_rotation
+
+#: Side of the mast's square cross-section as a fraction of the hull length
+#: (SPEC §4: "a fixed fraction of the boat length"): 15 cm on a 6 m boat.
+MAST_FRACTION = 1.0 / 40.0
+#: Thickness of the sail slab (m). A closed slab with outward normals shades
+#: correctly from both sides under any BSDF, one-sided or not.
+SAIL_THICKNESS = 0.01
+#: Density of sea water (kg m⁻³) used for the draft.
+SEA_WATER_DENSITY = 1025.0
+#: Default boat mass (kg): the default 6 m hull then floats at a draft of
+#: about 0.19 m (boat plus crew of a small day-sailer).
+DEFAULT_MASS_KG = 650.0
+
+# Hull shape, as fractions (the docs draw them):
+#: Half-breadth of the transom as a fraction of the half-beam.
+TRANSOM_FRACTION = 0.75
+#: Dip of the sheer line amidships below its height at the bow, × board height.
+SHEER_FRACTION = 0.12
+#: Rise of the keel at the stern (rocker), × board height.
+STERN_RISE_FRACTION = 0.25
+#: Rise of the keel at the bow (forefoot, where the stem starts), × board height.
+BOW_RISE_FRACTION = 0.45
+#: x of the lowest sheer point and the aft end of the flat keel, × length.
+LOW_POINT_FRACTION = -0.1
+#: Exponent of the section shape z = b·(1 − (1 − η)^k): k > 1 gives a V near
+#: the keel (deadrise) flaring to vertical topsides at the sheer.
+SECTION_EXPONENT = 3.0
+#: Width of the rounded edges (gunwale, transom, stem) as a fraction of length.
+FILLET_FRACTION = 0.004
+
+#: Allowed ranges of the dimensions (m); relations between them are in
+#: :meth:`BoatDimensions.check`.
+RANGES = {
+    "length": (0.5, 200.0),
+    "width": (0.025, 200.0),
+    "board_height": (0.05, 50.0),
+    "nose_length": (0.01, 200.0),
+    "mast_height": (0.1, 500.0),
+    "sail_width": (0.01, 200.0),
+    "sail_height": (0.01, 500.0),
+}
+
+# Mesh resolution: stations aft of the bow taper, stations in the taper, and
+# points on each side of a section (from keel to sheer).
+_AFT_STATIONS = 24
+_NOSE_STATIONS = 16
+_SIDE_POINTS = 12
+
+
+def _check_number(parameter: str, value, low: float, high: float) -> float:
+    """Refuse a non-number, NaN/inf or a value outside [low, high]; return float."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ParameterError(parameter, value, "number")
+    number = float(value)
+    if not math.isfinite(number):
+        raise ParameterError(parameter, value, "finite_number")
+    if not low <= number <= high:
+        raise ParameterError(parameter, value, "number_range", low=low, high=high)
+    return number
+
+
+@dataclass(frozen=True)
+class BoatDimensions:
+    """Sizes of the boat (metres), the ``[boat]`` group of a scene.
+
+    Parameters
+    ----------
+    length
+        Hull length along x, stern to bow tip, 0.5–200 m.
+    width
+        Beam (largest width along z), from length/20 to length.
+    board_height
+        Height of the hull from the keel bottom to the sheer at the bow (its
+        highest point), 0.05 m to length.
+    nose_length
+        Length of the bow taper, over which the hull narrows to a point;
+        less than ``length``.
+    mast_height
+        Height of the mast's top above the deck at the mast, 0.1–500 m.
+    sail_width
+        Width of the sail along the boat, from the mast forward; at most
+        length × (1 − :data:`MAST_FRACTION`) so that the mast, shifted back
+        from the middle by sail_width/2, stands on the deck.
+    sail_height
+        Height of the sail, hanging from the mast's top; at most mast_height.
+    """
+
+    length: float = 6.0
+    width: float = 2.0
+    board_height: float = 0.8
+    nose_length: float = 1.5
+    mast_height: float = 7.0
+    sail_width: float = 3.0
+    sail_height: float = 5.5
+
+    def check(self) -> BoatDimensions:
+        """Validate every size and their relations; return ``self``.
+
+        Raises
+        ------
+        ParameterError
+            Naming ``boat.<field>``: ``number`` / ``finite_number`` /
+            ``number_range`` for a bad size, ``must_be_less`` for
+            nose_length ≥ length, ``must_not_exceed`` for sail_height >
+            mast_height, sail_width > length or board_height > length, and
+            ``number_range`` (with the derived bound) for width outside
+            [length/20, length] or a sail too wide for the mast to stand on
+            the deck.
+        """
+        v = {f.name: _check_number(f"boat.{f.name}", getattr(self, f.name), *RANGES[f.name])
+             for f in fields(self)}
+        length = v["length"]
+        if v["nose_length"] >= length:
+            raise ParameterError("boat.nose_length", self.nose_length, "must_be_less",
+                                 other="boat.length", other_value=self.length)
+        if v["board_height"] > length:
+            raise ParameterError("boat.board_height", self.board_height, "must_not_exceed",
+                                 other="boat.length", other_value=self.length)
+        # Narrower than length/20 is a plank; the bound also keeps the mast
+        # (side length/40) inside the deck anywhere it can stand (docs/boat.md).
+        if not length / 20.0 <= v["width"] <= length:
+            raise ParameterError("boat.width", self.width, "number_range",
+                                 low=length / 20.0, high=length)
+        if v["sail_height"] > v["mast_height"]:
+            raise ParameterError("boat.sail_height", self.sail_height, "must_not_exceed",
+                                 other="boat.mast_height", other_value=self.mast_height)
+        if v["sail_width"] > length:
+            raise ParameterError("boat.sail_width", self.sail_width, "must_not_exceed",
+                                 other="boat.length", other_value=self.length)
+        # The mast's aft face, at −sail_width/2 − side/2, must not overhang the stern.
+        widest = length * (1.0 - MAST_FRACTION)
+        if v["sail_width"] > widest:
+            raise ParameterError("boat.sail_width", self.sail_width, "number_range",
+                                 low=RANGES["sail_width"][0], high=widest)
+        return self
+
+    @property
+    def mast_side(self) -> float:
+        """Side of the mast's square cross-section (m): length × :data:`MAST_FRACTION`."""
+        return self.length * MAST_FRACTION
+
+    @property
+    def mast_x(self) -> float:
+        """x of the mast's axis in the boat frame (m): sail_width/2 aft of the middle."""
+        return -0.5 * self.sail_width
+
+
+@dataclass
+class BoatMeshes:
+    """The three parts of a boat, each a :class:`trimesh.Trimesh`.
+
+    ``hull`` is watertight and consistently wound with outward normals; ``mast``
+    and ``sail`` are closed boxes/slabs with split vertices per side (flat
+    shading), watertight once their vertices are merged.
+    """
+
+    hull: trimesh.Trimesh
+    mast: trimesh.Trimesh
+    sail: trimesh.Trimesh
+
+    def as_dict(self) -> dict[str, trimesh.Trimesh]:
+        """``{"hull": ..., "mast": ..., "sail": ...}`` in that order."""
+        return {"hull": self.hull, "mast": self.mast, "sail": self.sail}
+
+
+# --------------------------------------------------------------------------
+# Hull lines: functions of x (boat frame) for given dimensions.
+
+def _half_breadth(dims: BoatDimensions, x):
+    """Half-breadth of the deck (m) at x: quadratic from the transom, full beam,
+    then a cubic taper to a point over the nose length (zero slope where it
+    starts, entry half-angle atan(width/2 / nose_length) at the tip)."""
+    x = np.asarray(x, dtype=float)
+    half, length, nose = 0.5 * dims.width, dims.length, dims.nose_length
+    x_taper = 0.5 * length - nose
+    x_full = min(0.0, x_taper)
+    s = np.clip((x_full - x) / (x_full + 0.5 * length), 0.0, 1.0)
+    aft = half * (1.0 - (1.0 - TRANSOM_FRACTION) * s**2)
+    t = np.clip((x - x_taper) / nose, 0.0, 1.0)
+    taper = t**3 - 2.0 * t**2 + 1.0  # Hermite: 1 → 0, slope 0 → −1
+    return np.where(x > x_taper, half * taper, aft)
+
+
+def _deck_height(dims: BoatDimensions, x):
+    """Height of the sheer (deck edge) above the keel bottom (m) at x: a
+    parabola, lowest at LOW_POINT_FRACTION × length, equal to board_height at
+    the bow tip."""
+    x = np.asarray(x, dtype=float)
+    x_low = LOW_POINT_FRACTION * dims.length
+    dip = SHEER_FRACTION * dims.board_height
+    c = dip / (0.5 * dims.length - x_low) ** 2
+    return dims.board_height - dip + c * (x - x_low) ** 2
+
+
+def _keel_height(dims: BoatDimensions, x):
+    """Height of the keel line above its lowest point (m): rocker toward the
+    stern, forefoot rising over the nose to the foot of the stem."""
+    x = np.asarray(x, dtype=float)
+    x_low = LOW_POINT_FRACTION * dims.length
+    s = np.clip((x_low - x) / (x_low + 0.5 * dims.length), 0.0, 1.0)
+    # The forefoot starts at the taper, or at the low point for a long nose,
+    # so that the keel touches y = 0 at least at x_low.
+    x_rise = max(0.5 * dims.length - dims.nose_length, x_low)
+    t = np.clip((x - x_rise) / (0.5 * dims.length - x_rise), 0.0, 1.0)
+    return np.maximum(STERN_RISE_FRACTION * dims.board_height * s**2,
+                      BOW_RISE_FRACTION * dims.board_height * t**3)
+
+
+def _stations(dims: BoatDimensions) -> np.ndarray:
+    """x of the hull's sections, stern to bow tip, with extra sections one
+    fillet width from the transom and from the tip (the rounded edges)."""
+    length, nose = dims.length, dims.nose_length
+    fillet = FILLET_FRACTION * length
+    x0, x_taper = -0.5 * length, 0.5 * length - nose
+    aft = np.linspace(x0 + fillet, x_taper, _AFT_STATIONS)
+    # Sections crowd toward the tip, where the taper curves most.
+    tau = np.linspace(0.0, 1.0, _NOSE_STATIONS + 1)[1:-1]
+    nose_x = x_taper + nose * (1.0 - (1.0 - tau) ** 1.5)
+    tip = 0.5 * length
+    x_low = LOW_POINT_FRACTION * length  # the keel's lowest point is a section
+    xs = np.concatenate([[x0], aft, nose_x, [x_low],
+                         [tip - min(fillet, 0.25 * (tip - nose_x[-1])), tip]])
+    return np.unique(xs)
+
+
+def _build_hull(dims: BoatDimensions) -> trimesh.Trimesh:
+    """The watertight hull in the boat frame (see module docstring)."""
+    length, half_beam = dims.length, 0.5 * dims.width
+    fillet = FILLET_FRACTION * length
+    xs = _stations(dims)
+    b = _half_breadth(dims, xs)
+    b[-1] = 0.0
+    h = _deck_height(dims, xs)
+    k = _keel_height(dims, xs)
+    n_st, n_side = len(xs), _SIDE_POINTS
+    depth = h - k
+
+    # Ring of one section, starboard keel → sheer, deck, port sheer → keel:
+    # index 0 keel, 1..n_side starboard (n_side = sheer), n_side+1 and
+    # n_side+2 the deck's fillet points, then the port side back down.
+    ring = 2 * n_side + 3
+    verts = np.zeros((n_st, ring, 3))
+    eta_edge = np.minimum(fillet / depth, 0.5 / n_side)  # side fillet height / depth
+    girth = np.zeros((n_st, ring))  # signed arc length, for v
+    for i in range(n_st):
+        eta = np.concatenate([np.linspace(0.0, 1.0 - eta_edge[i], n_side), [1.0]])
+        z = b[i] * (1.0 - (1.0 - eta) ** SECTION_EXPONENT)
+        y = k[i] + eta * depth[i]
+        inset = b[i] * max(1.0 - fillet / half_beam, 0.0)
+        star = np.stack([np.full_like(z, xs[i]), y, z], axis=1)           # keel..sheer
+        deck = np.array([[xs[i], h[i], inset], [xs[i], h[i], -inset]])
+        port = star[1:][::-1] * [1.0, 1.0, -1.0]                          # sheer..η_1
+        verts[i] = np.concatenate([star, deck, port])
+        arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(star[:, 1:], axis=0),
+                                                                axis=1))])
+        g = arc[-1]
+        deck_v = g * np.array([inset, -inset]) / b[i] if b[i] > 0 else np.zeros(2)
+        girth[i] = np.concatenate([arc, deck_v, -arc[1:][::-1]])
+
+    # Vertex ids: the tip section lies in the centre plane, so its port points
+    # and deck points are the starboard points (shared: a sharp stem).
+    ids = np.arange(n_st * ring).reshape(n_st, ring)
+    tip = ids[-1]
+    tip[n_side + 1:n_side + 3] = tip[n_side]
+    tip[n_side + 3:] = tip[1:n_side + 1][::-1]
+
+    # Per-vertex flag: which faces touch a rounded edge (fillet faces do not
+    # set the vertex normals of the flat patches beside them).
+    faces, fillet_face = [], []
+
+    def quad(j, a, b_, c, d, is_fillet):
+        # Port quads take the mirror image of the starboard diagonal, so the
+        # mesh is symmetric and no triangle at the stem lies flat in z = 0.
+        tris = ((a, b_, d), (b_, c, d)) if j <= n_side + 1 else ((a, b_, c), (a, c, d))
+        for tri in tris:
+            if len(set(tri)) == 3:
+                faces.append(tri)
+                fillet_face.append(is_fillet)
+
+    # The side fillet strips are (n_side−1 → n_side) and the port mirror; the
+    # deck fillets are (n_side → n_side+1) and (n_side+2 → n_side+3).
+    fillet_j = {n_side - 1, n_side, n_side + 2, n_side + 3}
+    for i in range(n_st - 1):
+        strip_fillet = i == 0 or i == n_st - 2
+        for j in range(ring):
+            jn = (j + 1) % ring
+            # Winding: (i, j) → (i, j+1) → (i+1, j+1) gives outward normals
+            # for a ring ordered keel → starboard → deck → port (checked in tests).
+            quad(j, ids[i, j], ids[i + 1, j], ids[i + 1, jn], ids[i, jn],
+                 strip_fillet or j in fillet_j)
+
+    # Transom: an inset copy of the stern ring, then a fan to its centre.
+    stern = verts[0]
+    centre = stern.mean(axis=0)
+    radius = np.min(np.linalg.norm(stern[:, 1:] - centre[1:], axis=1))
+    shrink = max(1.0 - fillet / radius, 0.5)
+    inset_ring = centre + (stern - centre) * shrink
+    base = n_st * ring
+    inset_ids = base + np.arange(ring)
+    centre_id = base + ring
+    for j in range(ring):
+        jn = (j + 1) % ring
+        quad(j, ids[0, j], ids[0, jn], inset_ids[jn], inset_ids[j], True)
+        faces.append((inset_ids[j], inset_ids[jn], centre_id))
+        fillet_face.append(False)
+
+    all_verts = np.concatenate([verts.reshape(-1, 3), inset_ring, centre[None]])
+    u_all = (all_verts[:, 0] + 0.5 * length) / length
+    g_max = np.max(np.abs(girth))
+    v_side = 0.5 + 0.5 * girth.reshape(-1) / g_max
+    v_transom = np.concatenate([v_side[:ring], [0.5]])
+    uv = np.stack([u_all, np.concatenate([v_side, v_transom])], axis=1)
+    # The transom's interior gets u slightly below 0 (its distance from the
+    # edge): the texture continues over the stern edge instead of smearing.
+    uv[base:base + ring, 0] = -(1.0 - shrink) * radius / length
+    uv[centre_id, 0] = -radius / length
+
+    faces = np.asarray(faces, dtype=np.int64)
+    used = np.unique(faces)
+    remap = np.full(len(all_verts), -1, dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    mesh_verts, mesh_faces, mesh_uv = all_verts[used], remap[faces], uv[used]
+    normals = _patch_normals(mesh_verts, mesh_faces, np.asarray(fillet_face))
+    return _make_mesh(mesh_verts, mesh_faces, normals, mesh_uv,
+                      {"girth_m": float(2.0 * g_max)})
+
+
+def _patch_normals(verts, faces, fillet_face) -> np.ndarray:
+    """Angle-weighted vertex normals that keep flat patches flat.
+
+    A vertex touching any non-fillet face averages only those; a vertex on a
+    crease (all its faces in a fillet strip) averages all of them. The
+    interpolated normal then turns only across the narrow fillet strips, which
+    shade as rounded edges, while the deck, the sides and the transom keep
+    their own normals. Angle weights make a crease normal bisect the patches
+    whatever the size of the fillet triangles.
+    """
+    corners = verts[faces]
+    cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    unit = cross / np.linalg.norm(cross, axis=1, keepdims=True)
+    sums = {flag: np.zeros_like(verts) for flag in (False, True)}
+    for corner in range(3):
+        e1 = corners[:, (corner + 1) % 3] - corners[:, corner]
+        e2 = corners[:, (corner + 2) % 3] - corners[:, corner]
+        cos = np.einsum("ij,ij->i", e1, e2) / (np.linalg.norm(e1, axis=1)
+                                                * np.linalg.norm(e2, axis=1))
+        weighted = unit * np.arccos(np.clip(cos, -1.0, 1.0))[:, None]
+        for flag in (False, True):
+            chosen = fillet_face == flag
+            np.add.at(sums[flag], faces[chosen, corner], weighted[chosen])
+    flat = np.linalg.norm(sums[False], axis=1) > 0.0
+    normals = np.where(flat[:, None], sums[False], sums[False] + sums[True])
+    return normals / np.linalg.norm(normals, axis=1, keepdims=True)
+
+
+def _make_mesh(verts, faces, normals, uv, metadata) -> trimesh.Trimesh:
+    """A Trimesh kept exactly as built (no merging), with normals and UVs."""
+    mesh = trimesh.Trimesh(vertices=verts, faces=faces, vertex_normals=normals,
+                           visual=trimesh.visual.TextureVisuals(uv=uv), process=False,
+                           metadata=dict(metadata))
+    return mesh
+
+
+def _box(corners_lo, corners_hi, uv_faces) -> tuple[np.ndarray, ...]:
+    """A box as six separate quads (24 vertices: flat normals, per-face UVs).
+
+    ``uv_faces(axis, sign, p)`` gives the (4, 2) UVs of the face on ``axis``
+    with outward ``sign`` and corner points ``p`` (4, 3).
+    """
+    lo, hi = np.asarray(corners_lo, float), np.asarray(corners_hi, float)
+    verts, faces, normals, uvs = [], [], [], []
+    for axis in range(3):
+        a1, a2 = (axis + 1) % 3, (axis + 2) % 3
+        for sign in (-1.0, 1.0):
+            quad = np.zeros((4, 3))
+            quad[:, axis] = hi[axis] if sign > 0 else lo[axis]
+            # Counter-clockwise seen from outside: (a1, a2) is right-handed
+            # with +axis, so reverse the order for the −axis face.
+            corners = [(0, 0), (1, 0), (1, 1), (0, 1)]
+            if sign < 0:
+                corners = corners[::-1]
+            for n, (c1, c2) in enumerate(corners):
+                quad[n, a1] = hi[a1] if c1 else lo[a1]
+                quad[n, a2] = hi[a2] if c2 else lo[a2]
+            start = len(verts) * 4
+            verts.append(quad)
+            faces += [(start, start + 1, start + 2), (start, start + 2, start + 3)]
+            normal = np.zeros(3)
+            normal[axis] = sign
+            normals.append(np.tile(normal, (4, 1)))
+            uvs.append(uv_faces(axis, sign, quad))
+    return (np.concatenate(verts), np.asarray(faces), np.concatenate(normals),
+            np.concatenate(uvs))
+
+
+def _build_mast(dims: BoatDimensions) -> trimesh.Trimesh:
+    """Square mast on the deck at x = −sail_width/2, top mast_height above the deck."""
+    side, x_m = dims.mast_side, dims.mast_x
+    deck = float(_deck_height(dims, x_m))
+    # The sheer slopes under the mast's foot: sink the foot a little into the
+    # hull so no gap shows on its low side.
+    foot_depth = min(0.5 * side, 0.5 * (deck - float(_keel_height(dims, x_m))))
+    bottom, top = deck - foot_depth, deck + dims.mast_height
+    lo = (x_m - side / 2, bottom, -side / 2)
+    hi = (x_m + side / 2, top, side / 2)
+
+    def uv(axis, sign, p):
+        if axis == 1:  # ends: [0, 1]² over x, z
+            return np.stack([(p[:, 0] - lo[0]) / side, (p[:, 2] - lo[2]) / side], axis=1)
+        across = 2 if axis == 0 else 0
+        a = (p[:, across] - lo[across]) / side
+        return np.stack([a, (p[:, 1] - bottom) / (top - bottom)], axis=1)
+
+    verts, faces, normals, uvs = _box(lo, hi, uv)
+    return _make_mesh(verts, faces, normals, uvs,
+                      {"side_m": side, "foot_y_m": bottom, "deck_y_m": deck, "top_y_m": top})
+
+
+def _build_sail(dims: BoatDimensions, boom_angle_deg: float) -> trimesh.Trimesh:
+    """Sail slab from the mast's axis forward, top at the mast's top, turned by
+    ``boom_angle_deg`` about the mast's axis (positive: its free end toward
+    starboard, clockwise seen from above)."""
+    x_m = dims.mast_x
+    top = float(_deck_height(dims, x_m)) + dims.mast_height
+    lo = (x_m, top - dims.sail_height, -SAIL_THICKNESS / 2)
+    hi = (x_m + dims.sail_width, top, SAIL_THICKNESS / 2)
+
+    def uv(axis, sign, p):
+        u = (p[:, 0] - lo[0]) / dims.sail_width
+        v = (p[:, 1] - lo[1]) / dims.sail_height
+        if axis == 2 and sign < 0:
+            u = 1.0 - u  # the port face reads unmirrored seen from port
+        if axis == 0:  # luff and leech edges: v along the edge
+            return np.stack([np.full_like(v, 0.0 if sign < 0 else 1.0), v], axis=1)
+        return np.stack([np.clip(u, 0, 1), np.clip(v, 0, 1)], axis=1)
+
+    verts, faces, normals, uvs = _box(lo, hi, uv)
+    # Rotation about +y by −angle turns +x toward +z for a positive angle.
+    a = math.radians(boom_angle_deg)
+    rot = np.array([[math.cos(a), 0.0, -math.sin(a)], [0.0, 1.0, 0.0],
+                    [math.sin(a), 0.0, math.cos(a)]])
+    pivot = np.array([x_m, 0.0, 0.0])
+    verts = (verts - pivot) @ rot.T + pivot
+    normals = normals @ rot.T
+    return _make_mesh(verts, faces, normals, uvs,
+                      {"boom_angle_deg": float(boom_angle_deg), "thickness_m": SAIL_THICKNESS,
+                       "area_m2": dims.sail_width * dims.sail_height})
+
+
+def build_boat(dims: BoatDimensions, boom_angle_deg: float = 0.0) -> BoatMeshes:
+    """Hull, mast and sail in the boat frame (+x bow, +y up, +z starboard, keel at y = 0).
+
+    Parameters
+    ----------
+    dims
+        Checked dimensions (call :meth:`BoatDimensions.check` first, or use
+        :func:`boat_meshes`).
+    boom_angle_deg
+        Degrees the sail turns about the mast's axis; 0 = along the centre
+        line (pointing forward from the mast), positive = its free end to
+        starboard (clockwise seen from above). Any finite value.
+
+    Returns
+    -------
+    BoatMeshes
+        Each part's ``metadata`` holds ``name``, ``part``, ``frame`` ("boat"),
+        the dimensions and part-specific values.
+    """
+    boom = _check_number("boat.boom_angle", boom_angle_deg, -1e6, 1e6)
+    parts = {"hull": _build_hull(dims), "mast": _build_mast(dims), "sail": _build_sail(dims, boom)}
+    for name, mesh in parts.items():
+        mesh.metadata.update({"name": name, "part": name, "frame": "boat",
+                              "dimensions": asdict(dims), "uv": "[0, 1] per part"})
+    return BoatMeshes(**parts)
+
+
+# --------------------------------------------------------------------------
+# Buoyancy
+
+def submerged_volume(mesh: trimesh.Trimesh, level: float) -> float:
+    """Volume (m³) of a closed mesh below the horizontal plane y = ``level``.
+
+    Divergence theorem with F = (0, y − level, 0): the volume below the plane
+    is ∮ (y − level) n_y dA over the part of the surface below it; the cap in
+    the plane adds nothing, so no cap is built. Each triangle is clipped to
+    y ≤ level exactly (0, 1 or 2 triangles remain). Needs outward normals.
+    """
+    tri = mesh.vertices[mesh.faces]
+    below = tri[:, :, 1] <= level
+    count = below.sum(axis=1)
+    pieces = [tri[count == 3]]
+    # Order each clipped triangle's corners so that the odd one out comes
+    # first; rolling keeps the winding.
+    for n_below in (1, 2):
+        sel = tri[count == n_below]
+        flags = below[count == n_below]
+        odd = np.argmax(flags if n_below == 1 else ~flags, axis=1)
+        roll = (np.arange(3)[None, :] + odd[:, None]) % 3
+        p = np.take_along_axis(sel, roll[:, :, None], axis=1)
+        a, b, c = p[:, 0], p[:, 1], p[:, 2]
+
+        def cut(p0, p1):
+            t = (level - p0[:, 1]) / (p1[:, 1] - p0[:, 1])
+            return p0 + t[:, None] * (p1 - p0)
+
+        ab, ac = cut(a, b), cut(a, c)
+        if n_below == 1:  # a below: keep triangle (a, ab, ac)
+            pieces.append(np.stack([a, ab, ac], axis=1))
+        else:  # a above: keep quad (ab, b, c, ac)
+            pieces.append(np.stack([ab, b, c], axis=1))
+            pieces.append(np.stack([ab, c, ac], axis=1))
+    p = np.concatenate(pieces)
+    area_y = 0.5 * np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])[:, 1]
+    return float(np.sum(area_y * (p[:, :, 1].mean(axis=1) - level)))
+
+
+def buoyancy_draft(dims: BoatDimensions, mass_kg: float = DEFAULT_MASS_KG,
+                   water_density: float = SEA_WATER_DENSITY) -> float:
+    """Draft (m, keel depth below the water) at which the boat floats upright.
+
+    Archimedes: the hull's volume below the waterline × ``water_density``
+    (kg m⁻³) equals ``mass_kg``; found by bisection to 1e-9 of the board
+    height. Mast and sail are not counted (they are above the water).
+
+    Raises
+    ------
+    ParameterError
+        ``boat.mass`` not positive or more than the hull can carry with the
+        water at the deck's lowest point (it would be swamped).
+    """
+    rho = _check_number("water.density", water_density, 1.0, 1e5)
+    if isinstance(mass_kg, bool) or not isinstance(mass_kg, (int, float, np.integer, np.floating)):
+        raise ParameterError("boat.mass", mass_kg, "number")
+    if not math.isfinite(float(mass_kg)):
+        raise ParameterError("boat.mass", mass_kg, "finite_number")
+    hull = _build_hull(dims)
+    lowest_deck = float(np.min(_deck_height(dims, _stations(dims))))
+    most = rho * submerged_volume(hull, lowest_deck)
+    if not 0.0 < float(mass_kg) <= most:
+        raise ParameterError("boat.mass", mass_kg, "number_range", low=0.0,
+                             high=float(f"{most:.4g}"))
+    target = float(mass_kg) / rho
+    lo, hi = 0.0, lowest_deck
+    while hi - lo > 1e-9 * dims.board_height:
+        mid = 0.5 * (lo + hi)
+        if submerged_volume(hull, mid) < target:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+# --------------------------------------------------------------------------
+# Placement and export
+
+def place_boat(meshes: BoatMeshes, position_xz=(0.0, 0.0), heading_deg: float = 0.0,
+               draft: float = 0.0, rotation_deg: float = 0.0) -> BoatMeshes:
+    """Move a boat from the boat frame to the world frame (new meshes).
+
+    Parameters
+    ----------
+    meshes
+        Parts in the boat frame (from :func:`build_boat`).
+    position_xz
+        World (x, z) in metres of the boat frame's origin (mid-length on the
+        keel line): x north, z east.
+    heading_deg
+        Compass azimuth of the bow, degrees clockwise from north.
+    draft
+        Depth of the keel below the water plane y = 0 (m).
+    rotation_deg
+        Scene rotation (compass azimuth of +x), see :mod:`oceanboat.frame`.
+    """
+    rot = heading_rotation(heading_deg, rotation_deg)
+    shift = np.array([position_xz[0], -draft, position_xz[1]], dtype=float)
+    placed = {}
+    for name, mesh in meshes.as_dict().items():
+        verts = mesh.vertices @ rot.T + shift
+        normals = mesh.vertex_normals @ rot.T
+        metadata = copy.deepcopy(mesh.metadata)
+        metadata.update({"frame": "world", "position_xz": [float(position_xz[0]),
+                                                          float(position_xz[1])],
+                         "heading_deg": float(heading_deg), "draft_m": float(draft),
+                         "rotation_deg": float(rotation_deg)})
+        placed[name] = _make_mesh(verts, mesh.faces, normals, mesh.visual.uv, metadata)
+    return BoatMeshes(**placed)
+
+
+def boat_meshes(dims: BoatDimensions | None = None, *, position_xz=(0.0, 0.0),
+                heading_deg: float = 0.0, draft: float | None = None,
+                mass_kg: float = DEFAULT_MASS_KG, boom_angle_deg: float = 0.0,
+                rotation_deg: float = 0.0) -> BoatMeshes:
+    """Check, build, float and place a boat: the meshes the renderer uses.
+
+    Parameters
+    ----------
+    dims
+        Boat dimensions (default :class:`BoatDimensions`); checked here.
+    position_xz, heading_deg, rotation_deg
+        See :func:`place_boat` (``boat.position``, ``boat.heading``,
+        ``sun.rotation``).
+    draft
+        Keel depth below the water (m), 0 to board_height; ``None``: from
+        :func:`buoyancy_draft` with ``mass_kg``.
+    mass_kg
+        Mass of the boat (kg), used only when ``draft`` is None.
+    boom_angle_deg
+        Sail angle, see :func:`build_boat`.
+
+    Raises
+    ------
+    ParameterError
+        Naming the dotted scene parameter that is wrong.
+    """
+    dims = (dims or BoatDimensions()).check()
+    pos = np.asarray(position_xz, dtype=object).reshape(-1) if np.ndim(position_xz) else None
+    if pos is None or len(pos) != 2 or not all(
+            isinstance(p, (int, float, np.integer, np.floating)) and not isinstance(p, bool)
+            and math.isfinite(float(p)) for p in pos):
+        raise ParameterError("boat.position", position_xz, "vector", n=2, example="[0.0, 0.0]")
+    heading = _check_number("boat.heading", heading_deg, -1e6, 1e6)
+    rotation = _check_number("sun.rotation", rotation_deg, -1e6, 1e6)
+    if draft is None:
+        depth = buoyancy_draft(dims, mass_kg)
+    else:
+        depth = _check_number("boat.draft", draft, 0.0, dims.board_height)
+    meshes = build_boat(dims, boom_angle_deg)
+    return place_boat(meshes, (float(pos[0]), float(pos[1])), heading, depth, rotation)
+
+
+EXPORT_EXTENSIONS = (".ply", ".obj", ".glb")
+
+
+def export_boat(meshes: BoatMeshes, path) -> Path:
+    """Write all three parts to one ``.ply``, ``.obj`` or ``.glb`` file, atomically.
+
+    OBJ keeps the parts as named objects (``o hull`` ...) with normals and
+    UVs and no material file; GLB keeps them as named nodes; PLY holds one
+    mesh (the parts concatenated, normals and UVs kept). The file is written
+    to a temporary file in the same folder and renamed over ``path``, so a
+    failure never leaves a half-written file nor destroys an earlier one.
+
+    Returns
+    -------
+    The path written.
+
+    Raises
+    ------
+    ParameterError
+        ``output`` with another extension.
+    """
+    path = Path(path)
+    ext = path.suffix.lower()
+    if ext not in EXPORT_EXTENSIONS:
+        raise ParameterError("output", str(path), "file_extension",
+                             choices=", ".join(EXPORT_EXTENSIONS))
+    parts = meshes.as_dict()
+    if ext == ".ply":
+        data = trimesh.util.concatenate(list(parts.values())).export(file_type="ply")
+    elif ext == ".obj":
+        scene = trimesh.Scene()
+        for name, mesh in parts.items():
+            scene.add_geometry(mesh, geom_name=name, node_name=name)
+        data = trimesh.exchange.obj.export_obj(scene, include_normals=True, include_texture=True,
+                                               header="oceanboat boat (hull, mast, sail)")
+        # Drop the reference to a material file that is not written (one file).
+        data = "\n".join(line for line in data.splitlines()
+                         if not line.startswith(("mtllib", "usemtl"))) + "\n"
+    else:
+        scene = trimesh.Scene()
+        for name, mesh in parts.items():
+            scene.add_geometry(mesh, geom_name=name, node_name=name)
+        data = scene.export(file_type="glb")
+    payload = data.encode() if isinstance(data, str) else data
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(payload)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path

@@ -1,0 +1,276 @@
+"""The ``oceanboat`` command: a thin layer over the library.
+
+Each subcommand parses its arguments, builds the scene and calls library
+functions. Imports are lazy, so ``--help`` and ``oceanboat sun`` answer
+without loading Mitsuba. Bad input gives a message in the user's language
+(``--lang en|ru``, or the locale) naming the parameter, the value and what is
+allowed, and exit status 2 — never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from oceanboat.i18n import detect_language
+
+#: Exit status for bad input (as argparse uses).
+EXIT_USAGE = 2
+
+HELP = {
+    "prog": {"en": "Realistic images and animations of the sea with a sailing boat, on Mitsuba 3.",
+             "ru": "Реалистичные изображения и анимации моря с парусной лодкой на Mitsuba 3."},
+    "lang": {"en": "language of messages: en or ru (default: from the locale)",
+             "ru": "язык сообщений: en или ru (по умолчанию — по локали)"},
+    "scene": {"en": "scene file (TOML); the built-in default scene when absent",
+              "ru": "файл сцены (TOML); без него — встроенная сцена по умолчанию"},
+    "set": {"en": "override a parameter, e.g. --set wind.speed=12 (repeatable; TOML values)",
+            "ru": "изменить параметр, например --set wind.speed=12 (можно несколько раз; значения TOML)"},
+    "render": {"en": "render a picture (PNG or EXR)", "ru": "построить изображение (PNG или EXR)"},
+    "render_out": {"en": "output file, .png or .exr (default: oceanboat.png)",
+                   "ru": "выходной файл, .png или .exr (по умолчанию oceanboat.png)"},
+    "aovs": {"en": "also write depth, normal and boat-mask layers (EXR; next to a PNG)",
+             "ru": "записать также слои глубины, нормали и маски лодки (EXR; рядом с PNG)"},
+    "validate": {"en": "check a scene file (exit 0 if valid, 2 if not)",
+                 "ru": "проверить файл сцены (код 0 — верна, 2 — нет)"},
+    "sun": {"en": "the sun's position for a place and time", "ru": "положение солнца для места и времени"},
+    "datetime": {"en": "date and time, ISO 8601 with UTC offset", "ru": "дата и время, ISO 8601 со смещением от UTC"},
+    "lat": {"en": "latitude, degrees north", "ru": "широта, градусы (север +)"},
+    "lon": {"en": "longitude, degrees east", "ru": "долгота, градусы (восток +)"},
+    "model": {"en": "position model", "ru": "модель положения"},
+    "json": {"en": "print one JSON object", "ru": "вывести один объект JSON"},
+    "boat": {"en": "export the boat mesh (.ply, .obj, .glb)", "ru": "экспортировать сетку лодки (.ply, .obj, .glb)"},
+    "boat_out": {"en": "output mesh file", "ru": "файл сетки"},
+    "params": {"en": "list every scene parameter with unit, range and default",
+               "ru": "перечислить параметры сцены с единицами, диапазонами и значениями по умолчанию"},
+    "save": {"en": "write the scene (with overrides) as TOML", "ru": "записать сцену (с изменениями) в TOML"},
+    "animate": {"en": "render an animation: frames and a video", "ru": "построить анимацию: кадры и видео"},
+    "frames": {"en": "number of frames", "ru": "число кадров"},
+    "dt": {"en": "time between frames, seconds", "ru": "время между кадрами, секунды"},
+    "fps": {"en": "frames per second of the video", "ru": "кадров в секунду в видео"},
+    "anim_out": {"en": "output folder for the frames", "ru": "папка для кадров"},
+    "video": {"en": "video file (.mp4 or .gif)", "ru": "видеофайл (.mp4 или .gif)"},
+    "resume": {"en": "keep complete frames and render only the missing ones",
+               "ru": "оставить готовые кадры и построить только недостающие"},
+    "compare": {"en": "compare the Whitted image with a path-traced reference",
+                "ru": "сравнить изображение Уиттеда с эталоном трассировки путей"},
+    "export": {"en": "export the scene as Mitsuba XML for stock Mitsuba",
+               "ru": "экспортировать сцену в XML Mitsuba"},
+    "bench": {"en": "benchmark render time against pixel count", "ru": "замерить время построения от числа пикселей"},
+    "quick": {"en": "a short run (under 2 minutes)", "ru": "короткий прогон (меньше 2 минут)"},
+    "outdir": {"en": "output folder", "ru": "выходная папка"},
+    "spp": {"en": "samples per pixel", "ru": "выборок на пиксел"},
+    "ref_spp": {"en": "samples per pixel of the reference", "ru": "выборок на пиксел для эталона"},
+}
+
+
+def _h(key: str, lang: str) -> str:
+    return HELP[key][lang]
+
+
+def _scene_arguments(parser: argparse.ArgumentParser, lang: str) -> None:
+    parser.add_argument("scene", nargs="?", help=_h("scene", lang))
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        metavar="KEY=VALUE", help=_h("set", lang))
+
+
+def build_parser(lang: str) -> argparse.ArgumentParser:
+    """The argument parser, with help in ``lang``."""
+    parser = argparse.ArgumentParser(prog="oceanboat", description=_h("prog", lang))
+    parser.add_argument("--lang", choices=("en", "ru"), help=_h("lang", lang))
+    from oceanboat import __version__
+
+    parser.add_argument("--version", action="version", version=f"oceanboat {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("render", help=_h("render", lang), description=_h("render", lang))
+    _scene_arguments(p, lang)
+    p.add_argument("-o", "--output", default="oceanboat.png", help=_h("render_out", lang))
+    p.add_argument("--aovs", action="store_true", help=_h("aovs", lang))
+
+    p = sub.add_parser("validate", help=_h("validate", lang), description=_h("validate", lang))
+    _scene_arguments(p, lang)
+    p.add_argument("--save", metavar="FILE.toml", help=_h("save", lang))
+
+    p = sub.add_parser("sun", help=_h("sun", lang), description=_h("sun", lang))
+    p.add_argument("--datetime", required=True, help=_h("datetime", lang))
+    p.add_argument("--lat", type=float, required=True, help=_h("lat", lang))
+    p.add_argument("--lon", type=float, required=True, help=_h("lon", lang))
+    p.add_argument("--model", choices=("precise", "simple"), default="precise",
+                   help=_h("model", lang))
+    p.add_argument("--json", action="store_true", help=_h("json", lang))
+
+    p = sub.add_parser("boat", help=_h("boat", lang), description=_h("boat", lang))
+    _scene_arguments(p, lang)
+    p.add_argument("-o", "--output", required=True, help=_h("boat_out", lang))
+
+    p = sub.add_parser("params", help=_h("params", lang), description=_h("params", lang))
+    p.add_argument("--json", action="store_true", help=_h("json", lang))
+
+    p = sub.add_parser("animate", help=_h("animate", lang), description=_h("animate", lang))
+    _scene_arguments(p, lang)
+    p.add_argument("--frames", help=_h("frames", lang))
+    p.add_argument("--dt", help=_h("dt", lang))
+    p.add_argument("--fps", help=_h("fps", lang))
+    p.add_argument("-o", "--output", required=True, help=_h("anim_out", lang))
+    p.add_argument("--video", help=_h("video", lang))
+    p.add_argument("--resume", action="store_true", help=_h("resume", lang))
+
+    p = sub.add_parser("compare", help=_h("compare", lang), description=_h("compare", lang))
+    _scene_arguments(p, lang)
+    p.add_argument("-o", "--output", required=True, help=_h("outdir", lang))
+    p.add_argument("--spp", help=_h("spp", lang))
+    p.add_argument("--ref-spp", dest="ref_spp", help=_h("ref_spp", lang))
+
+    p = sub.add_parser("export", help=_h("export", lang), description=_h("export", lang))
+    _scene_arguments(p, lang)
+    p.add_argument("-o", "--output", required=True, help=_h("outdir", lang))
+
+    p = sub.add_parser("bench", help=_h("bench", lang), description=_h("bench", lang))
+    p.add_argument("-o", "--output", required=True, help=_h("outdir", lang))
+    p.add_argument("--quick", action="store_true", help=_h("quick", lang))
+    return parser
+
+
+def _scene(args: argparse.Namespace, extra: dict | None = None):
+    from oceanboat.scene import apply_overrides, default_scene, load_scene, parse_override
+
+    overrides = dict(parse_override(text) for text in args.overrides)
+    overrides.update(extra or {})
+    if args.scene:
+        return load_scene(args.scene, overrides)
+    return apply_overrides(default_scene(), overrides) if overrides else default_scene()
+
+
+def _say(lang: str, key: str, **fields) -> None:
+    from oceanboat.i18n import translate
+
+    print(translate(key, lang, **fields))
+
+
+def _cmd_render(args: argparse.Namespace, lang: str) -> None:
+    from oceanboat.outputs import check_image_path
+    from oceanboat.render import render
+
+    output = check_image_path(args.output)
+    scene = _scene(args, {"render.aovs": True} if args.aovs else None)
+    result = render(scene)
+    result.save(output)
+    _say(lang, "saved", path=str(output))
+    if args.aovs and output.suffix.lower() == ".png":
+        exr = output.with_suffix(".exr")
+        result.save(exr)
+        _say(lang, "saved", path=str(exr))
+
+
+def _cmd_validate(args: argparse.Namespace, lang: str) -> None:
+    scene = _scene(args)
+    if args.save:
+        from oceanboat.scene import save_scene
+
+        save_scene(scene, args.save)
+        _say(lang, "saved", path=args.save)
+    _say(lang, "scene_ok", path=args.scene or "default")
+
+
+def _cmd_sun(args: argparse.Namespace, lang: str) -> None:
+    from oceanboat.params import Param, check_value
+    from oceanboat.sun import sun_position
+
+    when = check_value("--datetime", args.datetime, Param("datetime", ""))
+    check_value("--lat", args.lat, Param("float", "", low=-90.0, high=90.0))
+    check_value("--lon", args.lon, Param("float", "", low=-180.0, high=180.0))
+    position = sun_position(when, args.lat, args.lon, model=args.model)
+    report = position.to_dict()
+    if args.json:
+        print(json.dumps(report))
+    else:
+        for key, value in report.items():
+            print(f"{key}: {value}")
+
+
+def _cmd_boat(args: argparse.Namespace, lang: str) -> None:
+    from oceanboat.boat import export_boat
+    from oceanboat.mitsuba_scene import boat_meshes
+
+    scene = _scene(args)
+    export_boat(boat_meshes(scene), args.output)
+    _say(lang, "saved", path=args.output)
+
+
+def _cmd_params(args: argparse.Namespace, lang: str) -> None:
+    from oceanboat.scene import describe_parameters
+
+    rows = describe_parameters()
+    if args.json:
+        print(json.dumps(rows, default=str, indent=1))
+        return
+    for row in rows:
+        allowed = ", ".join(row["choices"]) if row["choices"] else (
+            f"{row['low']:g} to {row['high']:g}" if row["low"] is not None else "")
+        unit = f" [{row['unit']}]" if row["unit"] else ""
+        print(f"{row['name']}{unit} = {row['default']!s}  ({allowed})  {row['doc']}")
+
+
+def _cmd_animate(args: argparse.Namespace, lang: str) -> None:
+    from oceanboat.animate import animate_cli
+
+    animate_cli(args, _scene, lang)
+
+
+def _cmd_compare(args: argparse.Namespace, lang: str) -> None:
+    from oceanboat.compare import compare_cli
+
+    compare_cli(args, _scene, lang)
+
+
+def _cmd_export(args: argparse.Namespace, lang: str) -> None:
+    from oceanboat.export import export_scene
+
+    path = export_scene(_scene(args), args.output)
+    _say(lang, "saved", path=str(path))
+
+
+def _cmd_bench(args: argparse.Namespace, lang: str) -> None:
+    from oceanboat.bench import bench_cli
+
+    bench_cli(args.output, quick=args.quick, lang=lang)
+
+
+COMMANDS = {"render": _cmd_render, "validate": _cmd_validate, "sun": _cmd_sun,
+            "boat": _cmd_boat, "params": _cmd_params, "animate": _cmd_animate,
+            "compare": _cmd_compare, "export": _cmd_export, "bench": _cmd_bench}
+
+
+def _language_from_argv(argv: list[str]) -> str | None:
+    for i, arg in enumerate(argv):
+        if arg == "--lang" and i + 1 < len(argv):
+            return argv[i + 1]
+        if arg.startswith("--lang="):
+            return arg.split("=", 1)[1]
+    return None
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the ``oceanboat`` command; returns the exit status."""
+    from oceanboat.errors import OceanboatError
+    from oceanboat.i18n import translate
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    lang = detect_language(_language_from_argv(argv))
+    args = build_parser(lang).parse_args(argv)
+    try:
+        COMMANDS[args.command](args, lang)
+    except OceanboatError as error:
+        print(f"oceanboat: {translate('error_prefix', lang)}: {error.message(lang)}",
+              file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        return 130
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

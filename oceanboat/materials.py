@@ -1,0 +1,217 @@
+"""Whitted materials (the original's CSurface) and their Mitsuba BSDF dicts.
+
+A :class:`Material` holds the original's coefficients; :func:`material_bsdf_dict`
+turns one, with a colour or an image texture and an optional height map, into
+the dict of a ``whitted_material`` BSDF (:mod:`oceanboat.plugins.whitted_material`).
+
+Texture files may be BMP (as in the original), PNG, JPEG or EXR. Mitsuba reads
+BMP only when it is uncompressed with the plain 40-byte BITMAPINFOHEADER and 24
+bits per pixel; other BMPs (the v4/v5 headers and 32-bit BI_BITFIELDS files that
+many tools write) are decoded here with Pillow and handed over as an in-memory
+bitmap, so every BMP Pillow can read works.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from oceanboat.errors import ParameterError
+
+#: Ranges of the coefficients (inclusive).
+RANGES = {"ka": (0.0, 1.0), "kd": (0.0, 1.0), "ks": (0.0, 1.0), "phong_exponent": (0.0, 10000.0),
+          "kr": (0.0, 1.0), "kt": (0.0, 1.0), "ior": (1.0, 3.0)}
+#: Slack on kd + ks + kr + kt ≤ 1 for values written with a few decimals.
+ENERGY_TOLERANCE = 1e-6
+#: File name endings accepted for textures.
+TEXTURE_SUFFIXES = (".bmp", ".png", ".jpg", ".jpeg", ".exr")
+
+
+@dataclass(frozen=True)
+class Material:
+    """Coefficients of a Whitted material (the original's CSurface); defaults: painted wood.
+
+    Attributes
+    ----------
+    ka
+        Ambient coefficient, 0–1 (multiplies the sky's ambient radiance; Whitted only).
+    kd
+        Diffuse (Lambert) coefficient, 0–1.
+    ks
+        Phong specular coefficient, 0–1.
+    phong_exponent
+        Phong exponent p, 0–10000 (larger: a smaller, sharper highlight).
+    kr
+        Mirror reflection coefficient, 0–1.
+    kt
+        Transmission (transparency) coefficient, 0–1; also the shadow transparency.
+    ior
+        Relative index of refraction n_inside / n_outside, 1–3 (1: a thin sheet).
+
+    The sum kd + ks + kr + kt must not exceed 1 (energy conservation).
+    """
+
+    ka: float = 0.5
+    kd: float = 0.65
+    ks: float = 0.3
+    phong_exponent: float = 60.0
+    kr: float = 0.05
+    kt: float = 0.0
+    ior: float = 1.0
+
+    def check(self, prefix: str = "material") -> None:
+        """Raise :class:`ParameterError` naming ``{prefix}.{name}`` for a bad coefficient."""
+        check_material(self, prefix)
+
+
+#: Presets, the same as the scene model's defaults: painted hull, canvas sail, varnished mast.
+HULL = Material(ka=0.5, kd=0.65, ks=0.3, phong_exponent=60.0, kr=0.05)
+SAIL = Material(ka=0.6, kd=0.85, ks=0.05, phong_exponent=8.0, kr=0.0)
+MAST = Material(ka=0.5, kd=0.6, ks=0.3, phong_exponent=30.0, kr=0.0)
+
+
+def check_material(material: Any, prefix: str = "material") -> None:
+    """Check the ranges and the energy constraint of anything with Material's attributes.
+
+    Raises
+    ------
+    ParameterError
+        ``{prefix}.{name}`` out of its range (``number_range``), or
+        ``{prefix}.kd`` when kd + ks + kr + kt > 1 (``energy_sum``).
+    """
+    for name, (low, high) in RANGES.items():
+        value = getattr(material, name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ParameterError(f"{prefix}.{name}", value, "number")
+        if not math.isfinite(value):
+            raise ParameterError(f"{prefix}.{name}", value, "finite_number")
+        if not low <= value <= high:
+            raise ParameterError(f"{prefix}.{name}", value, "number_range", low=low, high=high)
+    total = material.kd + material.ks + material.kr + material.kt
+    if total > 1.0 + ENERGY_TOLERANCE:
+        raise ParameterError(f"{prefix}.kd", material.kd, "energy_sum", total=round(total, 6))
+
+
+def bmp_is_plain(path: str | Path) -> bool:
+    """True if ``path`` is a BMP that Mitsuba reads itself.
+
+    That is: the 40-byte BITMAPINFOHEADER, no compression (BI_RGB), 24 bits per pixel.
+    """
+    with open(path, "rb") as handle:
+        head = handle.read(34)
+    if len(head) < 34 or head[:2] != b"BM":
+        return False
+    header_size, = struct.unpack_from("<I", head, 14)
+    bit_count, compression = struct.unpack_from("<HI", head, 28)
+    return header_size == 40 and compression == 0 and bit_count == 24
+
+
+def _decode_with_pillow(path: Path, parameter: str):
+    import numpy as np
+    from PIL import Image, UnidentifiedImageError
+
+    try:
+        with Image.open(path) as image:
+            return np.asarray(image.convert("RGB"), dtype=np.uint8)
+    except (UnidentifiedImageError, OSError, ValueError) as error:
+        raise ParameterError(parameter, str(path), "texture_unreadable",
+                             detail=str(error)) from None
+
+
+def texture_source(path: str | Path, parameter: str) -> dict:
+    """The part of a ``bitmap`` texture dict that names its pixels.
+
+    Returns ``{"filename": ...}`` for files Mitsuba reads, or ``{"bitmap": mi.Bitmap}``
+    for BMPs it cannot read (decoded with Pillow; needs a Mitsuba variant set).
+
+    Raises
+    ------
+    ParameterError
+        ``parameter`` (e.g. ``"boat.hull_texture"``): missing file, unknown suffix,
+        or a file that is not a readable image.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in TEXTURE_SUFFIXES:
+        raise ParameterError(parameter, str(path), "file_extension",
+                             choices=", ".join(TEXTURE_SUFFIXES))
+    if not path.is_file():
+        raise ParameterError(parameter, str(path), "file_exists")
+    if suffix == ".exr":
+        with open(path, "rb") as handle:
+            if handle.read(4) != b"\x76\x2f\x31\x01":
+                raise ParameterError(parameter, str(path), "texture_unreadable",
+                                     detail="not an OpenEXR file")
+        return {"filename": str(path)}
+    if suffix == ".bmp" and not bmp_is_plain(path):
+        import mitsuba as mi
+
+        return {"bitmap": mi.Bitmap(_decode_with_pillow(path, parameter))}
+    # Let Pillow vouch for the file so that a broken one gives a clear error here,
+    # not a Mitsuba parser message.
+    from PIL import Image, UnidentifiedImageError
+
+    try:
+        with Image.open(path) as image:
+            image.verify()
+    except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as error:
+        raise ParameterError(parameter, str(path), "texture_unreadable",
+                             detail=str(error)) from None
+    return {"filename": str(path)}
+
+
+def _uv_scale(repeat: tuple[float, float]):
+    import mitsuba as mi
+
+    return mi.ScalarTransform4f().scale([float(repeat[0]), float(repeat[1]), 1.0])
+
+
+def material_bsdf_dict(material: Any, *, color, texture: str | Path | None = None,
+                       texture_repeat: tuple[float, float] = (1.0, 1.0),
+                       bump_texture: str | Path | None = None, bump_scale: float = 0.0,
+                       texture_parameter: str = "boat.hull_texture",
+                       bump_parameter: str = "boat.bump_texture",
+                       prefix: str = "boat.material") -> dict:
+    """The ``whitted_material`` BSDF dict of a material.
+
+    Parameters
+    ----------
+    material
+        A :class:`Material` (or anything with its attributes, e.g. the scene model's).
+    color
+        Linear RGB colour, each 0–1; used when ``texture`` is None.
+    texture
+        Image file (BMP, PNG, JPEG, EXR) for the colour, sRGB for 8-bit files.
+    texture_repeat
+        Repeat factors [u, v] (the texture tiles u × v times over the uv square).
+    bump_texture
+        Optional height-map image (grey values, used raw) for bump mapping.
+    bump_scale
+        Height-map scale in uv units (0: no bump mapping).
+    texture_parameter, bump_parameter, prefix
+        Dotted scene paths named in errors.
+
+    Returns
+    -------
+    dict
+        ``{"type": "whitted_material", ...}`` for ``mi.load_dict``. With a
+        texture, a Mitsuba variant must be set.
+    """
+    check_material(material, prefix)
+    result: dict[str, Any] = {"type": "whitted_material"}
+    for name in RANGES:
+        result[name] = float(getattr(material, name))
+    if texture is not None:
+        result["color"] = {"type": "bitmap", **texture_source(texture, texture_parameter),
+                           "to_uv": _uv_scale(texture_repeat), "wrap_mode": "repeat"}
+    else:
+        result["color"] = {"type": "rgb", "value": [float(c) for c in color]}
+    if bump_texture is not None and bump_scale != 0.0:
+        result["bump"] = {"type": "bitmap", **texture_source(bump_texture, bump_parameter),
+                          "raw": True, "to_uv": _uv_scale(texture_repeat),
+                          "wrap_mode": "repeat"}
+        result["bump_scale"] = float(bump_scale)
+    return result

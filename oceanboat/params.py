@@ -1,0 +1,184 @@
+"""Typed scene parameters: kind, unit, range, default, and how to check a value.
+
+A :class:`Param` describes one scene parameter; :func:`param` attaches it to a
+dataclass field. :func:`check_value` turns a raw value from a TOML file or a
+``--set`` override into the field's Python value, or raises
+:class:`~oceanboat.errors.ParameterError` naming the parameter's dotted path,
+the value given and what is allowed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime as _dt
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from oceanboat.errors import ParameterError
+
+#: Example shown when a date and time is refused.
+DATETIME_EXAMPLE = "2024-07-15T17:30:00+03:00"
+
+KINDS = ("float", "int", "bool", "choice", "vector", "color", "datetime", "path")
+
+
+@dataclass(frozen=True)
+class Param:
+    """Description of one scene parameter.
+
+    Attributes
+    ----------
+    kind
+        One of :data:`KINDS`.
+    doc
+        One line saying what it is, with the unit.
+    unit
+        Unit in words ("m", "deg", "m/s", ...), empty when dimensionless.
+    low, high
+        Inclusive range of a number, or of each component of a vector or colour.
+    choices
+        Allowed strings of a ``choice``.
+    size
+        Number of components of a ``vector`` (a ``color`` always has 3).
+    optional
+        The parameter may be absent (its value is then ``None``).
+    """
+
+    kind: str
+    doc: str
+    unit: str = ""
+    low: float | None = None
+    high: float | None = None
+    choices: tuple[str, ...] = ()
+    size: int = 3
+    optional: bool = False
+
+
+def param(default: Any, kind: str, doc: str, **options: Any) -> Any:
+    """A dataclass field carrying its :class:`Param` in ``metadata['param']``."""
+    spec = Param(kind, doc, **options)
+    if isinstance(default, list):
+        default = tuple(default)
+    return dataclasses.field(default=default, metadata={"param": spec})
+
+
+def _number_text(x: float) -> str:
+    return f"{x:g}" if abs(x) < 1e6 else f"{x:.3g}"
+
+
+def _check_number(name: str, value: Any, spec: Param, shown: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterError(name, shown, "number")
+    if not math.isfinite(value):
+        raise ParameterError(name, shown, "finite_number")
+    if (spec.low is not None and value < spec.low) or (spec.high is not None and value > spec.high):
+        raise ParameterError(name, shown, "number_range",
+                             low=_number_text(spec.low), high=_number_text(spec.high))
+    return float(value)
+
+
+def _check_int(name: str, value: Any, spec: Param) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not (
+            spec.low <= value <= spec.high):
+        raise ParameterError(name, value, "integer_range",
+                             low=_number_text(spec.low), high=_number_text(spec.high))
+    return int(value)
+
+
+def _check_vector(name: str, value: Any, spec: Param, size: int) -> tuple[float, ...]:
+    if not isinstance(value, (list, tuple)) or len(value) != size:
+        if spec.kind == "color":
+            raise ParameterError(name, value, "color",
+                                 low=_number_text(spec.low), high=_number_text(spec.high))
+        example = "[" + ", ".join(["0.0"] * size) + "]"
+        raise ParameterError(name, value, "vector", n=size, example=example)
+    result = []
+    for component in value:
+        if isinstance(component, bool) or not isinstance(component, (int, float)):
+            key = "color" if spec.kind == "color" else "vector"
+            raise ParameterError(name, value, key, n=size, example="[0.0, 0.0, 0.0]",
+                                 low=_number_text(spec.low or 0), high=_number_text(spec.high or 1))
+        if not math.isfinite(component):
+            raise ParameterError(name, value, "finite_number")
+        if (spec.low is not None and component < spec.low) or (
+                spec.high is not None and component > spec.high):
+            key = "color" if spec.kind == "color" else "number_range"
+            raise ParameterError(name, value, key,
+                                 low=_number_text(spec.low), high=_number_text(spec.high))
+        result.append(float(component))
+    return tuple(result)
+
+
+def _check_datetime(name: str, value: Any) -> _dt.datetime:
+    if isinstance(value, str):
+        try:
+            value = _dt.datetime.fromisoformat(value.strip())
+        except ValueError:
+            raise ParameterError(name, value, "datetime", example=DATETIME_EXAMPLE) from None
+    if isinstance(value, _dt.date) and not isinstance(value, _dt.datetime):
+        raise ParameterError(name, value.isoformat(), "datetime", example=DATETIME_EXAMPLE)
+    if not isinstance(value, _dt.datetime):
+        raise ParameterError(name, value, "datetime", example=DATETIME_EXAMPLE)
+    if value.tzinfo is None or value.utcoffset() is None:
+        raise ParameterError(name, value.isoformat(), "datetime_naive", example=DATETIME_EXAMPLE)
+    return value
+
+
+def check_value(name: str, value: Any, spec: Param, base_dir: Path | None = None) -> Any:
+    """Check ``value`` against ``spec`` and return it in its Python form.
+
+    Parameters
+    ----------
+    name
+        Dotted path of the parameter, used in the error message.
+    value
+        Raw value from TOML (or ``None`` for an absent optional parameter).
+    spec
+        The parameter's description.
+    base_dir
+        Folder that relative ``path`` values are resolved against (the scene
+        file's folder); the current folder when ``None``.
+
+    Raises
+    ------
+    ParameterError
+        When the value is not allowed.
+    """
+    if value is None:
+        if spec.optional:
+            return None
+        raise ParameterError(name, value, "number")
+    kind = spec.kind
+    if kind == "float":
+        return _check_number(name, value, spec, value)
+    if kind == "int":
+        return _check_int(name, value, spec)
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise ParameterError(name, value, "boolean")
+        return value
+    if kind == "choice":
+        if not isinstance(value, str) or value not in spec.choices:
+            raise ParameterError(name, value, "choice", choices=", ".join(spec.choices))
+        return value
+    if kind in ("vector", "color"):
+        return _check_vector(name, value, spec, 3 if kind == "color" else spec.size)
+    if kind == "datetime":
+        return _check_datetime(name, value)
+    if kind == "path":
+        if not isinstance(value, str) or not value.strip():
+            raise ParameterError(name, value, "string")
+        path = Path(value).expanduser()
+        if not path.is_absolute():
+            path = (base_dir or Path.cwd()) / path
+        if not path.is_file():
+            raise ParameterError(name, value, "file_exists")
+        return str(path)
+    raise ValueError(f"unknown parameter kind {kind!r} for {name}")
+
+
+def to_toml_value(value: Any) -> Any:
+    """The value as it is written back to a TOML file (tuples become arrays)."""
+    return list(value) if isinstance(value, tuple) else value

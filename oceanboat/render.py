@@ -1,0 +1,189 @@
+"""Render a scene: :func:`render` for one picture, :class:`Renderer` to render many.
+
+A :class:`Renderer` loads the Mitsuba scene once; :meth:`Renderer.update`
+changes it in place through ``mi.traverse`` (the boat's pose, the water's time,
+the sun, the camera), so the compiled kernels are reused from frame to frame.
+
+Memory stays bounded at large sizes: the samples of a pixel are split into
+passes of at most :data:`MAX_LANES` samples in all, and images larger than
+that are rendered in bands of rows.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from oceanboat import mitsuba_scene as ms
+from oceanboat.scene import Scene
+
+#: Most samples traced at once (one Dr.Jit wavefront): about 2 GB of state.
+MAX_LANES = 1 << 23
+
+
+@dataclass
+class RenderResult:
+    """A rendered picture.
+
+    Attributes
+    ----------
+    image
+        H×W×3 linear radiance (kW m⁻² sr⁻¹).
+    layers
+        AOVs by EXR channel name: ``depth.Y`` (m), ``normal.X/Y/Z`` (world
+        shading normal after bump mapping), ``boat.Y`` (1 on the boat, 0 elsewhere).
+    scene
+        The scene it shows.
+    """
+
+    image: np.ndarray
+    layers: dict[str, np.ndarray] = field(default_factory=dict)
+    scene: Scene | None = None
+
+    def save(self, path: str | Path) -> Path:
+        """Write a PNG (sRGB, the scene's exposure) or an EXR (linear, with the AOVs)."""
+        from oceanboat import outputs
+
+        path = outputs.check_image_path(path)
+        if path.suffix.lower() == ".png":
+            exposure = self.scene.render.exposure if self.scene else 0.0
+            return outputs.save_png(path, self.image, exposure)
+        metadata = {"oceanboat_scene": self.scene.to_dict()} if self.scene else {}
+        return outputs.save_exr(path, self.image, self.layers, metadata)
+
+    def srgb(self) -> np.ndarray:
+        """The picture as 8-bit sRGB (H×W×3), with the scene's exposure."""
+        from oceanboat.outputs import to_srgb8
+
+        return to_srgb8(self.image, self.scene.render.exposure if self.scene else 0.0)
+
+    def _repr_png_(self) -> bytes:
+        """Inline display in Jupyter notebooks."""
+        from PIL import Image
+
+        buffer = io.BytesIO()
+        Image.fromarray(self.srgb(), "RGB").save(buffer, format="PNG")
+        return buffer.getvalue()
+
+
+def _passes(width: int, height: int, spp: int) -> list[int]:
+    """Samples per pixel of each pass, so that no pass exceeds MAX_LANES."""
+    per_pass = max(1, MAX_LANES // max(1, width * height))
+    count = math.ceil(spp / per_pass)
+    base, extra = divmod(spp, count)
+    return [base + (1 if i < extra else 0) for i in range(count)]
+
+
+def _bands(width: int, height: int) -> list[tuple[int, int]]:
+    """(first row, row count) of the bands an image is rendered in."""
+    rows = max(1, min(height, MAX_LANES // max(1, width)))
+    return [(y, min(rows, height - y)) for y in range(0, height, rows)]
+
+
+class Renderer:
+    """A scene loaded into Mitsuba, ready to render and to change in place.
+
+    Parameters
+    ----------
+    scene
+        A validated scene (:func:`oceanboat.load_scene`, :func:`oceanboat.default_scene`).
+    """
+
+    def __init__(self, scene: Scene) -> None:
+        from oceanboat.runtime import load_mitsuba
+
+        self.mi = load_mitsuba(scene.render.variant)
+        self.scene = scene
+        self._light = ms.lighting(scene, self.mi)
+        self.mi_scene = self.mi.load_dict(ms.to_mitsuba_dict(scene, self.mi, self._light))
+        self.params = self.mi.traverse(self.mi_scene)
+
+    def _sensor(self, first_row: int, rows: int):
+        r = self.scene.render
+        if rows == r.height:
+            return self.mi_scene.sensors()[0]
+        sensor = ms.sensor_dict(self.mi, self.scene)
+        sensor["film"].update({"crop_offset_x": 0, "crop_offset_y": first_row,
+                               "crop_width": r.width, "crop_height": rows})
+        return self.mi.load_dict(sensor)
+
+    def _channel_names(self) -> list[str]:
+        return list(self.mi_scene.integrator().aov_names())
+
+    def render(self, seed: int | None = None, spp: int | None = None) -> RenderResult:
+        """Render the current scene.
+
+        Parameters
+        ----------
+        seed
+            Sampler seed (default: ``render.seed``); the same seed gives the same image.
+        spp
+            Samples per pixel (default: ``render.spp``).
+        """
+        mi = self.mi
+        r = self.scene.render
+        seed = r.seed if seed is None else seed
+        spp = r.spp if spp is None else spp
+        bands = []
+        for first_row, rows in _bands(r.width, r.height):
+            sensor = self._sensor(first_row, rows)
+            total = None
+            passes = _passes(r.width, rows, spp)
+            for index, count in enumerate(passes):
+                # Seeds of passes are spread so no two passes share a sequence.
+                pass_seed = (seed + 7919 * index) % (2**31)
+                image = np.array(mi.render(self.mi_scene, sensor=sensor, seed=pass_seed,
+                                           spp=count), dtype=np.float64)
+                total = image * count if total is None else total + image * count
+            bands.append(total / spp)
+        data = np.concatenate(bands, axis=0)
+        rgb, layers = self._split_channels(data)
+        return RenderResult(np.nan_to_num(rgb, nan=0.0, posinf=0.0).astype(np.float32),
+                            layers, self.scene)
+
+    def _split_channels(self, data: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        names = self._channel_names()
+        rgb = data[..., :3]
+        raw = {name: data[..., 3 + i] for i, name in enumerate(names)}
+        if self.scene.render.integrator == "path" and raw:
+            return rgb, self._path_layers(raw)
+        return rgb, {name: values.astype(np.float32) for name, values in raw.items()}
+
+    def _path_layers(self, raw: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """Layers of Mitsuba's ``aov`` integrator renamed as the Whitted ones."""
+        shapes = self.mi_scene.shapes()
+        boat = [i for i, s in enumerate(shapes) if s.id().startswith("boat_")]
+        index = np.rint(raw.get("shape.Y", np.full_like(raw["depth.Y"], -1.0)))
+        layers = {"depth.Y": raw["depth.Y"],
+                  "normal.X": raw["normal.X"], "normal.Y": raw["normal.Y"],
+                  "normal.Z": raw["normal.Z"],
+                  "boat.Y": np.isin(index, boat).astype(np.float64)}
+        return {name: values.astype(np.float32) for name, values in layers.items()}
+
+    def update(self, scene: Scene) -> None:
+        """Change the loaded scene to ``scene`` in place (no reload, kernels reused).
+
+        What may change: the boat's position, heading and boom, the water's
+        time and wind, the sun (place, time), the sky colours and the camera.
+        Changes to sizes, sampling or the integrator need a new Renderer.
+        """
+        fixed = ("render", "boat.length", "boat.width", "boat.board_height",
+                 "boat.nose_length", "boat.mast_height", "boat.sail_width",
+                 "boat.sail_height", "boat.material", "boat.sail_material",
+                 "boat.mast_material", "boat.hull_texture", "boat.sail_texture", "sky.model")
+        for name in fixed:
+            if scene.get(name) != self.scene.get(name):
+                raise ValueError(f"{name} cannot change in place; create a new Renderer")
+        old, self.scene = self.scene, scene
+        ms.update_parameters(self.params, old, scene, self.mi)
+        self._light = ms.lighting(scene, self.mi)
+
+
+def render(scene: Scene, seed: int | None = None) -> RenderResult:
+    """Render ``scene`` once (see :class:`Renderer` for many renders of one scene)."""
+    return Renderer(scene).render(seed=seed)
+

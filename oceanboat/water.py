@@ -1,0 +1,261 @@
+"""Sea-surface slope statistics and the water BSDF's parameters (SPEC §6).
+
+* Cox & Munk (1954): the mean square slope of the sea surface,
+  σ² = 0.003 + 5.12·10⁻³·v (v: wind speed [m/s] at 12.5 m), and its upwind
+  and crosswind parts σu² = 3.16·10⁻³·v, σc² = 0.003 + 1.92·10⁻³·v.
+* Calibration: the water's height field is y = a·H(x, z), with H the
+  dimensionless fractal noise of :mod:`oceanboat.noise` and a the bump
+  amplitude [m]. Its normals have tan²θ = a²·|∇H|², so the mean square slope
+  is a²·E|∇H|². Octaves sit on independent (rotated, offset) lattices, so
+  their slopes are uncorrelated and
+  E|∇H|² = K · Σ_i persistence^(2i) · (f·2^i)² · (ku² + kc²)/2,
+  with K = E|∇n|² of one octave on the unit lattice (:data:`UNIT_SLOPE_VARIANCE`,
+  measured once from the numpy noise over 2·10⁶ points; tests re-measure it)
+  and (ku, kc) the along/across-wind stretch. Then a = sqrt(σ²(v) / E|∇H|²).
+* Orientation and time: the lattices are stretched along the wind so that the
+  upwind/crosswind slope ratio follows Cox & Munk, and each octave drifts
+  downwind at the deep-water phase speed of its wavelength,
+  c = sqrt(g·λ / 2π); octaves move at different speeds (and, with their
+  per-octave jitter, in slightly different directions), so the pattern
+  evolves rather than sliding rigidly.
+
+References: C. Cox and W. Munk, "Measurement of the roughness of the sea
+surface from photographs of the sun's glitter", J. Opt. Soc. Am. 44 (1954)
+838–850.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from oceanboat.errors import ParameterError
+
+#: Cox & Munk (1954) isotropic fit: σ² = CM_ISOTROPIC[0] + CM_ISOTROPIC[1]·v.
+CM_ISOTROPIC = (0.003, 5.12e-3)
+#: Cox & Munk upwind fit: σu² = CM_UPWIND[0] + CM_UPWIND[1]·v.
+CM_UPWIND = (0.0, 3.16e-3)
+#: Cox & Munk crosswind fit: σc² = CM_CROSSWIND[0] + CM_CROSSWIND[1]·v.
+CM_CROSSWIND = (0.003, 1.92e-3)
+
+#: E|∇n|² of one noise octave on the unit lattice, per (kind, smoothing).
+#: Measured with :func:`measure_unit_slope_variance` (2·10⁶ uniform points over
+#: 6000² cells, seed 1). Unsmoothed value noise agrees with the analytic π²/8 =
+#: 1.2337 for i.i.d. uniform lattice values.
+UNIT_SLOPE_VARIANCE = {
+    ("value", True): 0.07059,
+    ("value", False): 1.2357,
+    ("gradient", True): 1.0854,
+    ("gradient", False): 1.0854,
+}
+
+#: Gravity [m/s²] for the deep-water dispersion relation.
+GRAVITY = 9.81
+
+#: Below this wind speed [m/s] the anisotropy is that of this speed: Cox & Munk's
+#: upwind variance goes to 0 with v, which would collapse the lattice.
+ANISOTROPY_MIN_WIND = 1.0
+
+NOISE_KINDS = ("value", "gradient")
+
+
+def cox_munk_mss(wind_speed):
+    """Cox–Munk mean square slope σ² (dimensionless) at wind speed [m/s]."""
+    return CM_ISOTROPIC[0] + CM_ISOTROPIC[1] * np.asarray(wind_speed, dtype=float)
+
+
+def cox_munk_upwind(wind_speed):
+    """Cox–Munk upwind slope variance σu² at wind speed [m/s]."""
+    return CM_UPWIND[0] + CM_UPWIND[1] * np.asarray(wind_speed, dtype=float)
+
+
+def cox_munk_crosswind(wind_speed):
+    """Cox–Munk crosswind slope variance σc² at wind speed [m/s]."""
+    return CM_CROSSWIND[0] + CM_CROSSWIND[1] * np.asarray(wind_speed, dtype=float)
+
+
+def wind_stretch(wind_speed: float) -> tuple[float, float]:
+    """(along, across) lattice stretch with the Cox–Munk upwind/crosswind ratio.
+
+    ku²/kc² = σu²/σc² and (ku² + kc²)/2 = 1, so the stretch leaves the total
+    mean square slope unchanged. Crests then run across the wind.
+    """
+    v = max(float(wind_speed), ANISOTROPY_MIN_WIND)
+    su, sc = float(cox_munk_upwind(v)), float(cox_munk_crosswind(v))
+    return math.sqrt(2.0 * su / (su + sc)), math.sqrt(2.0 * sc / (su + sc))
+
+
+def measure_unit_slope_variance(kind: str, smoothing: bool, samples: int = 2_000_000,
+                                extent: float = 3000.0, seed: int = 1) -> float:
+    """Re-measure E|∇n|² of one octave on the unit lattice (for :data:`UNIT_SLOPE_VARIANCE`)."""
+    from oceanboat import noise
+
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(-extent, extent, samples)
+    y = rng.uniform(-extent, extent, samples)
+    if kind == "value":
+        _, dx, dy = noise.value_noise(x, y, smoothing=smoothing, gradient=True)
+    else:
+        _, dx, dy = noise.gradient_noise(x, y, gradient=True)
+    return float(np.mean(dx * dx + dy * dy))
+
+
+def slope_variance(*, noise: str, octaves: int, persistence: float, frequency: float,
+                   smoothing: bool, stretch=(1.0, 1.0)) -> float:
+    """E|∇H|² [m⁻²] of the fractal noise H (amplitude 1), see the module docstring."""
+    k = UNIT_SLOPE_VARIANCE[(noise, bool(smoothing))]
+    octave_sum = sum(persistence ** (2 * i) * (frequency * 2.0 ** i) ** 2 for i in range(octaves))
+    return k * octave_sum * (stretch[0] ** 2 + stretch[1] ** 2) / 2.0
+
+
+def amplitude_from_wind(wind_speed: float, *, noise: str, octaves: int, persistence: float,
+                        frequency: float, smoothing: bool, stretch=(1.0, 1.0)) -> float:
+    """Bump amplitude a [m] whose normals have the Cox–Munk mean square slope at ``wind_speed``."""
+    variance = slope_variance(noise=noise, octaves=octaves, persistence=persistence,
+                              frequency=frequency, smoothing=smoothing, stretch=stretch)
+    return math.sqrt(float(cox_munk_mss(wind_speed)) / variance)
+
+
+def phase_speed(wavelength):
+    """Deep-water phase speed c = sqrt(g·λ/2π) [m/s] of waves of ``wavelength`` [m]."""
+    return np.sqrt(GRAVITY * np.asarray(wavelength, dtype=float) / (2.0 * math.pi))
+
+
+def octave_drift(time: float, *, octaves: int, frequency: float, stretch=(1.0, 1.0)) -> list:
+    """Downwind displacement [m] of each octave after ``time`` [s].
+
+    Octave i's wavelength along the wind is taken as one lattice cell,
+    λ_i = 1 / (f·2^i·ku); it moves at :func:`phase_speed` (λ_i).
+    """
+    wavelengths = [1.0 / (frequency * 2.0 ** i * stretch[0]) for i in range(octaves)]
+    return [float(phase_speed(w)) * float(time) for w in wavelengths]
+
+
+def noise_angle(wind_direction_deg: float, rotation_deg: float = 0.0) -> float:
+    """Angle [deg from +x toward +z] of the direction the wind blows TOWARD.
+
+    ``wind_direction_deg`` is the compass direction it blows FROM
+    (:mod:`oceanboat.frame`); the pattern drifts the opposite way.
+    """
+    return (wind_direction_deg + 180.0 - rotation_deg) % 360.0
+
+
+def _number(path, value, low, high, *, low_open=False):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterError(path, value, "number")
+    if not math.isfinite(value):
+        raise ParameterError(path, value, "finite_number")
+    if value < low or value > high or (low_open and value == low):
+        raise ParameterError(path, value, "number_range", low=low, high=high)
+    return float(value)
+
+
+def _integer(path, value, low, high):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ParameterError(path, value, "integer")
+    if value < low or value > high:
+        raise ParameterError(path, value, "integer_range", low=low, high=high)
+    return int(value)
+
+
+def water_bsdf_dict(*, color, ior: float = 1.333, noise: str = "value", octaves: int = 6,
+                    persistence: float = 0.5, frequency: float = 0.25, smoothing: bool = True,
+                    amplitude: float | None = None, wind_speed: float = 5.0,
+                    wind_direction_deg: float = 0.0, rotation_deg: float = 0.0,
+                    time: float = 0.0, seed: int = 0, footprint_per_metre: float = 0.0,
+                    origin=(0.0, 0.0), anisotropic: bool = True) -> dict:
+    """The Mitsuba dict of the ``perlin_water`` BSDF for the scene's water.
+
+    Parameters
+    ----------
+    color
+        Water body colour, linear RGB, each in [0, 1] (``water.color``).
+    ior
+        Index of refraction of water relative to air, 1–3 (``water.ior``).
+    noise
+        ``"value"`` or ``"gradient"`` (``water.noise``).
+    octaves
+        Number of octaves, 1–16 (``water.octaves``).
+    persistence
+        Amplitude ratio between octaves, (0, 1] (``water.persistence``).
+    frequency
+        Base frequency [lattice cells (cycles) per metre], (0, 1000]
+        (``water.frequency``).
+    smoothing
+        Elias's neighbour smoothing of value noise (``water.smoothing``).
+    amplitude
+        Bump amplitude a [m] of the height field y = a·H, ≥ 0; None: from
+        the wind via Cox–Munk (``water.amplitude``).
+    wind_speed
+        [m/s], 0–40 (``wind.speed``).
+    wind_direction_deg
+        Compass direction the wind blows FROM [deg] (``wind.direction``).
+    rotation_deg
+        Scene rotation [deg] (:mod:`oceanboat.frame`, ``sun.rotation``).
+    time
+        Time [s] of the pattern's evolution (``water.time``).
+    seed
+        Integer seed of the lattice offsets (``render.seed``).
+    footprint_per_metre
+        Pixel footprint per metre of distance [rad], ≈ fov / width, for the
+        far-field fading of fine octaves; 0 disables the fading.
+    origin
+        World (x, z) [m] near which float precision is best (the camera); the
+        pattern does not depend on it.
+    anisotropic
+        Stretch the pattern along the wind per Cox–Munk's upwind/crosswind ratio.
+
+    Returns
+    -------
+    dict for ``mi.load_dict`` (``{"type": "perlin_water", ...}``).
+
+    Raises
+    ------
+    ParameterError
+        When a value is outside its range; the error names the scene path.
+    """
+    if (not isinstance(color, (list, tuple, np.ndarray)) or len(color) != 3
+            or any(isinstance(c, bool) or not isinstance(c, (int, float, np.floating))
+                   or not 0.0 <= c <= 1.0 for c in color)):
+        raise ParameterError("water.color", color, "color", low=0, high=1)
+    ior = _number("water.ior", ior, 1.0, 3.0)
+    if noise not in NOISE_KINDS:
+        raise ParameterError("water.noise", noise, "choice", choices=", ".join(NOISE_KINDS))
+    octaves = _integer("water.octaves", octaves, 1, 16)
+    persistence = _number("water.persistence", persistence, 0.0, 1.0, low_open=True)
+    frequency = _number("water.frequency", frequency, 0.0, 1000.0, low_open=True)
+    if not isinstance(smoothing, bool):
+        raise ParameterError("water.smoothing", smoothing, "boolean")
+    wind_speed = _number("wind.speed", wind_speed, 0.0, 40.0)
+    wind_direction_deg = _number("wind.direction", wind_direction_deg, -360.0, 720.0)
+    rotation_deg = _number("sun.rotation", rotation_deg, -360.0, 720.0)
+    time = _number("water.time", time, -1e7, 1e7)
+    seed = _integer("render.seed", seed, 0, 2 ** 31 - 1)
+    footprint_per_metre = _number("camera.fov", footprint_per_metre, 0.0, 1.0)
+    stretch = wind_stretch(wind_speed) if anisotropic else (1.0, 1.0)
+    if amplitude is None:
+        amplitude = amplitude_from_wind(wind_speed, noise=noise, octaves=octaves,
+                                        persistence=persistence, frequency=frequency,
+                                        smoothing=smoothing, stretch=stretch)
+    else:
+        amplitude = _number("water.amplitude", amplitude, 0.0, 1e3)
+    return {
+        "type": "perlin_water",
+        "color": {"type": "rgb", "value": [float(c) for c in color]},
+        "int_ior": ior,
+        "noise": noise,
+        "octaves": octaves,
+        "persistence": persistence,
+        "frequency": frequency,
+        "smoothing": smoothing,
+        "amplitude": float(amplitude),
+        "wind_angle": noise_angle(wind_direction_deg, rotation_deg),
+        "stretch_along": float(stretch[0]),
+        "stretch_across": float(stretch[1]),
+        "time": time,
+        "seed": seed,
+        "footprint_per_metre": footprint_per_metre,
+        "origin_x": float(origin[0]),
+        "origin_z": float(origin[1]),
+    }

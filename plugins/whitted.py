@@ -1,0 +1,342 @@
+"""The ``whitted`` integrator: the original program's recursive ray tracer.
+
+.. _integrator-whitted:
+
+Whitted ray tracer (:monosp:`whitted`)
+--------------------------------------
+
+.. pluginparameters::
+
+ * - max_depth
+   - |int|
+   - Maximum recursion depth of the reflection/refraction tree (0 = local
+     shading of the primary hit only), 0–32. (Default: 6)
+ * - weight_threshold
+   - |float|
+   - A child ray is not traced when the largest component of its accumulated
+     weight falls below this value (Whitted's adaptive tree depth). (Default: 0.01)
+ * - ambient
+   - |color|
+   - Ambient radiance I_a (linear RGB, kW m⁻² sr⁻¹), multiplied by ka·C at
+     every hit; ignored in consistent mode. (Default: 0)
+ * - consistent
+   - |bool|
+   - Physically consistent mode: no ambient term, Lambert kd·C/π, normalised
+     Phong ks·(p+2)/(2π)·cos^p·cos θ_L. The image then equals Mitsuba's
+     ``path`` on scenes without diffuse interreflection. (Default: false)
+ * - max_blockers
+   - |int|
+   - Number of transparent surfaces a shadow ray may pass through before it
+     counts as blocked. (Default: 4)
+ * - aovs
+   - |bool|
+   - Add the AOVs ``depth.Y`` (distance from the camera to the primary hit,
+     m; 0 on the sky), ``normal.X/Y/Z`` (world-space shading normal after bump
+     mapping, facing the camera) and ``boat.Y`` (1 where the primary hit's
+     shape has an id starting with ``boat``). (Default: false)
+ * - count_rays
+   - |bool|
+   - Add an AOV ``rays.Y``: the number of rays traced per sample (camera,
+     shadow, reflected, refracted), for benchmarks. (Default: false)
+ * - hide_emitters
+   - |bool|
+   - Hide directly visible emitters (sky and sun disc) from camera rays.
+     (Default: false)
+
+At each hit, with N the bumped shading normal (read from the BSDF's
+``normal`` attribute), V the direction to the eye, L_j the direction to
+light j and R_j the mirror of L_j about N (Whitted 1980, SPEC §8):
+
+    I = ka·I_a·C + Σ_j S_j·I_j·(kd·C·max(0, N·L_j) + ks·max(0, R_j·V)^p) + kr·I_r + kt·I_t
+
+The lights are the scene's emitters except the environment (the sky enters
+through the ambient term and through escaped rays); each is sampled once per
+hit with ``emitter.sample_direction``, so an area sun gives soft shadows like
+``path``. I_j is that sample's irradiance estimate divided by π (the radiance
+a white Lambert surface facing the light would have), so kd = 1 looks the same
+in both modes. S_j multiplies the ``kt`` of every blocker along the shadow ray
+(an opaque one gives 0). kr and kt are the BSDF's attributes, or, where its
+``fresnel`` attribute is 1, (1 − kd − ks)·F and (1 − kd − ks)·(1 − F) from the
+exact dielectric Fresnel term for its ``ior`` (water); under total internal
+reflection the transmitted energy goes to reflection. Transmitted radiance is
+scaled by η_ti² as in stock ``dielectric``, so ``path`` agrees. A ray that
+escapes returns the environment emitter (sky colour or gradient, and the deep
+water colour below the horizon); a ray that hits an emissive shape (the sun
+sphere) returns its emission.
+
+**Tree traversal.** Each hit has up to two children (reflected, refracted).
+The wavefront keeps one lane per camera sample and one *pending slot* per
+lane: at the first hit with two live children, the lane follows the heavier
+one and parks the other in the slot; when the followed branch ends (escape,
+emitter, depth or weight cut), the lane resumes with the parked ray. So the
+first branching — the water surface: Fresnel reflection versus the deep-water
+colour — is evaluated exactly, without noise. At any later branching while the
+slot is taken, the lane picks one child at random with probability
+proportional to its weight and divides by that probability: an unbiased
+estimate of the full tree, with variance only where a second two-child
+branching happens (e.g. glass seen in water), averaged out by the pixel
+samples. All of it is one symbolic loop of at most 2·(max_depth + 1)
+iterations, so the kernel size does not grow with the depth. The weight
+cut-off is Whitted's own bias (it drops contributions below the threshold).
+
+.. warning::
+
+   Whitted ray tracing has no indirect diffuse light: a surface is lit only by
+   the emitters directly (and by the constant ambient term in classic mode),
+   never by light bounced off other diffuse surfaces. Compare with ``path``.
+
+Reference: T. Whitted, "An improved illumination model for shaded display",
+Communications of the ACM 23(6), 343–349, 1980.
+"""
+
+from __future__ import annotations
+
+import drjit as dr
+import mitsuba as mi
+
+_SCALARS = ("ka", "kd", "ks", "phong_exponent", "kr", "kt", "ior", "fresnel")
+
+
+def _fetch_attributes(bsdf, si, active):
+    """All shading attributes of one BSDF, in a single dispatch (one virtual call).
+
+    Stock Mitsuba BSDFs do not answer the attribute names: they shade as
+    Lambert with their diffuse reflectance, opaque.
+    """
+    if getattr(bsdf, "oceanboat_attributes", False) or type(bsdf) is not mi.BSDF:
+        scalars = [mi.Float(bsdf.eval_attribute_1(name, si, active)) for name in _SCALARS]
+        color = mi.Color3f(bsdf.eval_attribute_3("color", si, active))
+        normal = mi.Vector3f(bsdf.eval_attribute_3("normal", si, active))
+    else:
+        zero = mi.Float(0.0)
+        scalars = [zero, mi.Float(1.0), zero, zero, zero, zero, mi.Float(1.0), zero]
+        color = mi.Color3f(bsdf.eval_diffuse_reflectance(si, active))
+        n = si.sh_frame.n
+        normal = mi.Vector3f(dr.select(dr.dot(n, si.n) < 0, -n, n))
+    return (*scalars, color, normal)
+
+
+def _fetch_kt(bsdf, si, active):
+    """The shadow transparency of one BSDF (0 for stock BSDFs)."""
+    if getattr(bsdf, "oceanboat_attributes", False) or type(bsdf) is not mi.BSDF:
+        return mi.Float(bsdf.eval_attribute_1("kt", si, active))
+    return mi.Float(0.0)
+
+
+def _ambient_value(value):
+    """The ambient property as an RGB triple: a number, three numbers or an rgb texture."""
+    if isinstance(value, (int, float)):
+        return (float(value),) * 3
+    if isinstance(value, mi.Texture):
+        # A constant texture: its value anywhere (evaluated once, outside any kernel).
+        c = value.eval(dr.zeros(mi.SurfaceInteraction3f))
+        return (c.x[0], c.y[0], c.z[0])
+    return (float(value[0]), float(value[1]), float(value[2]))
+
+
+def _max3(c):
+    return dr.maximum(dr.maximum(c.x, c.y), c.z)
+
+
+class WhittedIntegrator(mi.SamplingIntegrator):
+    """The ``whitted`` integrator (see the module docstring)."""
+
+    def __init__(self, props):
+        super().__init__(props)
+        self.max_depth = int(props.get("max_depth", 6))
+        if not 0 <= self.max_depth <= 32:
+            raise ValueError(f"whitted: max_depth = {self.max_depth}: allowed 0 to 32")
+        self.weight_threshold = float(props.get("weight_threshold", 0.01))
+        self.max_blockers = int(props.get("max_blockers", 4))
+        self.m_ambient = mi.Color3f(_ambient_value(props.get("ambient", 0.0)))
+        dr.make_opaque(self.m_ambient)
+        self.consistent = bool(props.get("consistent", False))
+        self.aovs = bool(props.get("aovs", False))
+        self.count_rays = bool(props.get("count_rays", False))
+        self.hide_emitters = bool(props.get("hide_emitters", False))
+
+    def traverse(self, cb):
+        # Named like a nested rgb texture's value, so scene code can update
+        # ``integrator.ambient.value`` whichever way the ambient was given.
+        cb.put("ambient.value", self.m_ambient, mi.ParamFlags.NonDifferentiable)
+
+    def parameters_changed(self, keys=None):
+        dr.make_opaque(self.m_ambient)
+
+    def aov_names(self):
+        names = []
+        if self.aovs:
+            names += ["depth.Y", "normal.X", "normal.Y", "normal.Z", "boat.Y"]
+        if self.count_rays:
+            names += ["rays.Y"]
+        return names
+
+    def to_string(self):
+        return (f"WhittedIntegrator[max_depth={self.max_depth}, "
+                f"weight_threshold={self.weight_threshold}, ambient={self.m_ambient}, "
+                f"consistent={self.consistent}, aovs={self.aovs}]")
+
+    # -- shadow rays ----------------------------------------------------------
+
+    @dr.syntax
+    def _transmittance(self, scene, si, target, active):
+        """Shadow coefficient S from ``si`` to the point ``target``, and the rays traced.
+
+        Opaque blockers give 0; transparent ones multiply by their kt. Rays
+        that first pass an any-hit test (the common case) cost one ray_test.
+        """
+        ray = si.spawn_ray_to(target)
+        blocked = scene.ray_test(ray, active)
+        rays = dr.select(active, 1.0, 0.0)
+        s = dr.select(active, 1.0, 0.0)
+        loop = mi.Bool(blocked)
+        count = mi.UInt32(0)
+        while dr.hint(loop, max_iterations=self.max_blockers + 1, label="whitted_shadow"):
+            hit = scene.ray_intersect(ray, mi.RayFlags.All, False, loop)
+            rays += dr.select(loop, 1.0, 0.0)
+            valid = loop & hit.is_valid()
+            kt = dr.dispatch(dr.select(valid, hit.bsdf(), mi.BSDFPtr(None)), _fetch_kt, hit,
+                             valid)
+            s = dr.select(valid, s * kt, s)
+            count += 1
+            # Too many blockers: count the ray as blocked.
+            s = dr.select(valid & (count > self.max_blockers), 0.0, s)
+            loop = valid & (s > 0) & (count <= self.max_blockers)
+            ray = hit.spawn_ray_to(target)
+        return s, rays
+
+    # -- the tree ---------------------------------------------------------------
+
+    @dr.syntax
+    def sample(self, scene, sampler, ray, medium=None, active=True):
+        env = scene.environment()
+        lights = [e for e in scene.emitters() if env is None or e is not env]
+        boat_shapes = [mi.ShapePtr(s) for s in scene.shapes() if s.id().startswith("boat")]
+        want_aovs = self.aovs
+        ambient = self.m_ambient
+        threshold = self.weight_threshold
+        max_depth = self.max_depth
+        inv_pi = dr.inv_pi
+
+        ray = mi.Ray3f(ray)
+        active = mi.Bool(active)
+        beta = mi.Color3f(1.0)
+        result = mi.Color3f(0.0)
+        depth = mi.UInt32(0)
+        primary = mi.Bool(True)
+        rays = mi.Float(0.0)
+        # The pending slot: one parked child ray per lane.
+        pend_o = mi.Point3f(0.0)
+        pend_d = mi.Vector3f(0.0, 0.0, 1.0)
+        pend_w = mi.Color3f(0.0)
+        pend_depth = mi.UInt32(0)
+        pend_valid = mi.Bool(False)
+        aov_depth = mi.Float(0.0)
+        aov_n = mi.Vector3f(0.0)
+        aov_boat = mi.Float(0.0)
+
+        while dr.hint(active, max_iterations=2 * (max_depth + 1), label="whitted"):
+            si = scene.ray_intersect(ray, mi.RayFlags.All, False, active)
+            rays += dr.select(active, 1.0, 0.0)
+            hit = active & si.is_valid()
+            escaped = active & ~si.is_valid()
+            show = mi.Bool(True) if not self.hide_emitters else ~primary
+
+            if env is not None:
+                result += dr.select(escaped & show, beta * env.eval(si, escaped & show), 0.0)
+            emitter = si.emitter(scene, hit)
+            emissive = hit & (emitter != None)  # noqa: E711 (pointer comparison, per lane)
+            result += dr.select(emissive & show,
+                                beta * emitter.eval(si, emissive & show), 0.0)
+            shade = hit & ~emissive
+
+            (ka, kd, ks, p, kr, kt, ior, fresnel, color, n) = dr.dispatch(
+                dr.select(shade, si.bsdf(), mi.BSDFPtr(None)), _fetch_attributes, si, shade)
+            v = -ray.d
+            nf = dr.select(dr.dot(n, v) < 0, -n, n)  # two-sided shading
+
+            if want_aovs:
+                first = primary & hit
+                aov_depth = dr.select(first, si.t, aov_depth)
+                aov_n = dr.select(first, nf, aov_n)
+                is_boat = mi.Bool(False)
+                for ptr in boat_shapes:
+                    is_boat |= si.shape == ptr
+                aov_boat = dr.select(first & is_boat, 1.0, aov_boat)
+
+            local = mi.Color3f(0.0)
+            if not self.consistent:
+                local += ka * ambient * color
+            for light in lights:
+                ds, w_light = light.sample_direction(si, sampler.next_2d(shade), shade)
+                cos_l = dr.dot(nf, ds.d)
+                lit = shade & (ds.pdf > 0) & (cos_l > 0) & (dr.max(w_light) > 0)
+                s, n_rays = self._transmittance(scene, si, ds.p, lit)
+                rays += n_rays
+                r_l = 2.0 * cos_l * nf - ds.d
+                phong = dr.power(dr.maximum(dr.dot(r_l, v), 0.0), p)
+                if self.consistent:
+                    f = (kd * inv_pi * color
+                         + ks * (p + 2.0) * (0.5 * inv_pi) * phong) * cos_l
+                else:
+                    f = (kd * color * cos_l + ks * phong) * inv_pi
+                local += dr.select(lit, s * w_light * f, 0.0)
+            result += dr.select(shade, beta * local, 0.0)
+
+            # Children: reflection and refraction (Snell; TIR sends kt to reflection).
+            cos_i = dr.dot(v, n)
+            f_r, cos_t, _, eta_ti = mi.fresnel(cos_i, ior)
+            use_fresnel = fresnel > 0.5
+            spec = dr.maximum(1.0 - kd - ks, 0.0)
+            tir = f_r >= 1.0
+            w_r = dr.select(use_fresnel, spec * f_r, kr + dr.select(tir, kt, 0.0))
+            w_t = dr.select(use_fresnel, spec * (1.0 - f_r), dr.select(tir, 0.0, kt))
+            w_t *= dr.square(eta_ti)
+            d_r = ray.d - 2.0 * dr.dot(n, ray.d) * n
+            d_t = dr.normalize(n * (cos_i * eta_ti + cos_t) - v * eta_ti)
+            beta_r = beta * w_r
+            beta_t = beta * w_t
+            deeper = shade & (depth < max_depth)
+            m_r = _max3(beta_r)
+            m_t = _max3(beta_t)
+            live_r = deeper & (m_r >= threshold)
+            live_t = deeper & (m_t >= threshold) & ~tir
+            both = live_r & live_t
+            park = both & ~pend_valid
+            # Follow the heavier child; park the other, or choose at random if the slot is taken.
+            choose = both & pend_valid
+            p_r = m_r / dr.maximum(m_r + m_t, 1e-30)
+            u = sampler.next_1d(choose)
+            follow_r = dr.select(choose, u < p_r, dr.select(both, m_r >= m_t, live_r))
+            scale = dr.select(choose, dr.select(follow_r, dr.rcp(p_r), dr.rcp(1.0 - p_r)), 1.0)
+            ray_r = si.spawn_ray(d_r)
+            ray_t = si.spawn_ray(d_t)
+            pend_o = dr.select(park, dr.select(follow_r, ray_t.o, ray_r.o), pend_o)
+            pend_d = dr.select(park, dr.select(follow_r, ray_t.d, ray_r.d), pend_d)
+            pend_w = dr.select(park, dr.select(follow_r, beta_t, beta_r), pend_w)
+            pend_depth = dr.select(park, depth + 1, pend_depth)
+            pend_valid |= park
+
+            go_on = live_r | live_t
+            resume = active & ~go_on & pend_valid
+            next_ray = dr.select(follow_r, ray_r, ray_t)
+            beta = dr.select(go_on, dr.select(follow_r, beta_r, beta_t) * scale,
+                             dr.select(resume, pend_w, beta))
+            ray = dr.select(go_on, next_ray,
+                            dr.select(resume, mi.Ray3f(pend_o, pend_d), ray))
+            depth = dr.select(go_on, depth + 1, dr.select(resume, pend_depth, depth))
+            pend_valid &= ~resume
+            primary = mi.Bool(False)
+            active = go_on | resume
+
+        aovs = []
+        if want_aovs:
+            aovs = [aov_depth, aov_n.x, aov_n.y, aov_n.z, aov_boat]
+        if self.count_rays:
+            aovs.append(rays)
+        return mi.Spectrum(result), mi.Bool(True), aovs
+
+
+def register() -> None:
+    """Register ``whitted`` for the current Mitsuba variant."""
+    mi.register_integrator("whitted", lambda props: WhittedIntegrator(props))
