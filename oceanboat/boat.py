@@ -55,8 +55,9 @@ LOW_POINT_FRACTION = -0.1
 #: Exponent of the section shape z = b·(1 − (1 − η)^k): k > 1 gives a V near
 #: the keel (deadrise) flaring to vertical topsides at the sheer.
 SECTION_EXPONENT = 3.0
-#: Width of the rounded edges (gunwale, transom, stem) as a fraction of length.
-FILLET_FRACTION = 0.004
+#: Width of the rounded edges (gunwale, transom, stem) as a fraction of the
+#: length, of the beam and of the board height: the smallest of the three.
+FILLET_FRACTIONS = (0.004, 0.015, 0.04)
 
 #: Allowed ranges of the dimensions (m); relations between them are in
 #: :meth:`BoatDimensions.check`.
@@ -236,11 +237,18 @@ def _keel_height(dims: BoatDimensions, x):
                       BOW_RISE_FRACTION * dims.board_height * t**3)
 
 
+def _fillet(dims: BoatDimensions) -> float:
+    """Width of the rounded edges (m), see :data:`FILLET_FRACTIONS`."""
+    fractions = FILLET_FRACTIONS
+    return min(fractions[0] * dims.length, fractions[1] * dims.width,
+               fractions[2] * dims.board_height)
+
+
 def _stations(dims: BoatDimensions) -> np.ndarray:
     """x of the hull's sections, stern to bow tip, with extra sections one
     fillet width from the transom and from the tip (the rounded edges)."""
     length, nose = dims.length, dims.nose_length
-    fillet = FILLET_FRACTION * length
+    fillet = _fillet(dims)
     x0, x_taper = -0.5 * length, 0.5 * length - nose
     aft = np.linspace(x0 + fillet, x_taper, _AFT_STATIONS)
     # Sections crowd toward the tip, where the taper curves most.
@@ -256,7 +264,7 @@ def _stations(dims: BoatDimensions) -> np.ndarray:
 def _build_hull(dims: BoatDimensions) -> trimesh.Trimesh:
     """The watertight hull in the boat frame (see module docstring)."""
     length, half_beam = dims.length, 0.5 * dims.width
-    fillet = FILLET_FRACTION * length
+    fillet = _fillet(dims)
     xs = _stations(dims)
     b = _half_breadth(dims, xs)
     b[-1] = 0.0
@@ -273,7 +281,8 @@ def _build_hull(dims: BoatDimensions) -> trimesh.Trimesh:
     eta_edge = np.minimum(fillet / depth, 0.5 / n_side)  # side fillet height / depth
     girth = np.zeros((n_st, ring))  # signed arc length, for v
     for i in range(n_st):
-        eta = np.concatenate([np.linspace(0.0, 1.0 - eta_edge[i], n_side), [1.0]])
+        e = eta_edge[i]
+        eta = np.concatenate([[0.0], np.linspace(e, 1.0 - e, n_side - 1), [1.0]])
         z = b[i] * (1.0 - (1.0 - eta) ** SECTION_EXPONENT)
         y = k[i] + eta * depth[i]
         inset = b[i] * max(1.0 - fillet / half_beam, 0.0)
@@ -294,8 +303,8 @@ def _build_hull(dims: BoatDimensions) -> trimesh.Trimesh:
     tip[n_side + 1:n_side + 3] = tip[n_side]
     tip[n_side + 3:] = tip[1:n_side + 1][::-1]
 
-    # Per-vertex flag: which faces touch a rounded edge (fillet faces do not
-    # set the vertex normals of the flat patches beside them).
+    # Per-face flag: the faces of a rounded edge (fillet faces do not set the
+    # vertex normals of the flat patches beside them).
     faces, fillet_face = [], []
 
     def quad(j, a, b_, c, d, is_fillet):
@@ -307,9 +316,10 @@ def _build_hull(dims: BoatDimensions) -> trimesh.Trimesh:
                 faces.append(tri)
                 fillet_face.append(is_fillet)
 
-    # The side fillet strips are (n_side−1 → n_side) and the port mirror; the
-    # deck fillets are (n_side → n_side+1) and (n_side+2 → n_side+3).
-    fillet_j = {n_side - 1, n_side, n_side + 2, n_side + 3}
+    # Fillet strips (rounded edges), by the ring index where they start: the
+    # keel (0 and ring−1), the sides' tops (n_side−1 and n_side+3) and the
+    # deck's edges (n_side and n_side+2).
+    fillet_j = {0, n_side - 1, n_side, n_side + 2, n_side + 3, ring - 1}
     for i in range(n_st - 1):
         strip_fillet = i == 0 or i == n_st - 2
         for j in range(ring):
@@ -352,7 +362,7 @@ def _build_hull(dims: BoatDimensions) -> trimesh.Trimesh:
     mesh_verts, mesh_faces, mesh_uv = all_verts[used], remap[faces], uv[used]
     normals = _patch_normals(mesh_verts, mesh_faces, np.asarray(fillet_face))
     return _make_mesh(mesh_verts, mesh_faces, normals, mesh_uv,
-                      {"girth_m": float(2.0 * g_max)})
+                      {"uv_size_m": [float(length), float(2.0 * g_max)]})
 
 
 def _patch_normals(verts, faces, fillet_face) -> np.ndarray:
@@ -443,7 +453,8 @@ def _build_mast(dims: BoatDimensions) -> trimesh.Trimesh:
 
     verts, faces, normals, uvs = _box(lo, hi, uv)
     return _make_mesh(verts, faces, normals, uvs,
-                      {"side_m": side, "foot_y_m": bottom, "deck_y_m": deck, "top_y_m": top})
+                      {"side_m": side, "foot_y_m": bottom, "deck_y_m": deck, "top_y_m": top,
+                       "uv_size_m": [side, top - bottom]})
 
 
 def _build_sail(dims: BoatDimensions, boom_angle_deg: float) -> trimesh.Trimesh:
@@ -474,7 +485,8 @@ def _build_sail(dims: BoatDimensions, boom_angle_deg: float) -> trimesh.Trimesh:
     normals = normals @ rot.T
     return _make_mesh(verts, faces, normals, uvs,
                       {"boom_angle_deg": float(boom_angle_deg), "thickness_m": SAIL_THICKNESS,
-                       "area_m2": dims.sail_width * dims.sail_height})
+                       "area_m2": dims.sail_width * dims.sail_height,
+                       "uv_size_m": [dims.sail_width, dims.sail_height]})
 
 
 def build_boat(dims: BoatDimensions, boom_angle_deg: float = 0.0) -> BoatMeshes:
@@ -685,21 +697,18 @@ def export_boat(meshes: BoatMeshes, path) -> Path:
         raise ParameterError("output", str(path), "file_extension",
                              choices=", ".join(EXPORT_EXTENSIONS))
     parts = meshes.as_dict()
+    scene = trimesh.Scene()
+    for name, mesh in parts.items():
+        scene.add_geometry(mesh, geom_name=name, node_name=name)
     if ext == ".ply":
         data = trimesh.util.concatenate(list(parts.values())).export(file_type="ply")
     elif ext == ".obj":
-        scene = trimesh.Scene()
-        for name, mesh in parts.items():
-            scene.add_geometry(mesh, geom_name=name, node_name=name)
         data = trimesh.exchange.obj.export_obj(scene, include_normals=True, include_texture=True,
                                                header="oceanboat boat (hull, mast, sail)")
         # Drop the reference to a material file that is not written (one file).
         data = "\n".join(line for line in data.splitlines()
                          if not line.startswith(("mtllib", "usemtl"))) + "\n"
     else:
-        scene = trimesh.Scene()
-        for name, mesh in parts.items():
-            scene.add_geometry(mesh, geom_name=name, node_name=name)
         data = scene.export(file_type="glb")
     payload = data.encode() if isinstance(data, str) else data
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)

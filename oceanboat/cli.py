@@ -41,7 +41,10 @@ HELP = {
     "lon": {"en": "longitude, degrees east", "ru": "долгота, градусы (восток +)"},
     "model": {"en": "position model", "ru": "модель положения"},
     "json": {"en": "print one JSON object", "ru": "вывести один объект JSON"},
-    "boat": {"en": "export the boat mesh (.ply, .obj, .glb)", "ru": "экспортировать сетку лодки (.ply, .obj, .glb)"},
+    "boat": {"en": "export the boat mesh (.ply, .obj, .glb) in its own frame: +x bow, +y up, "
+                   "+z starboard, the waterline at y = 0",
+             "ru": "экспортировать сетку лодки (.ply, .obj, .glb) в её системе координат: +x нос, "
+                   "+y вверх, +z правый борт, ватерлиния при y = 0"},
     "boat_out": {"en": "output mesh file", "ru": "файл сетки"},
     "params": {"en": "list every scene parameter with unit, range and default",
                "ru": "перечислить параметры сцены с единицами, диапазонами и значениями по умолчанию"},
@@ -192,11 +195,13 @@ def _cmd_sun(args: argparse.Namespace, lang: str) -> None:
 
 
 def _cmd_boat(args: argparse.Namespace, lang: str) -> None:
-    from oceanboat.boat import export_boat
-    from oceanboat.mitsuba_scene import boat_meshes
+    from oceanboat.boat import boat_meshes, export_boat
+    from oceanboat.mitsuba_scene import boat_dimensions
 
     scene = _scene(args)
-    export_boat(boat_meshes(scene), args.output)
+    # The boat's own frame (+x bow, +y up, +z starboard), floating at its draft.
+    meshes = boat_meshes(boat_dimensions(scene), draft=scene.boat.draft, mass_kg=scene.boat.mass)
+    export_boat(meshes, args.output)
     _say(lang, "saved", path=args.output)
 
 

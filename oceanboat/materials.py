@@ -115,7 +115,7 @@ def _decode_with_pillow(path: Path, parameter: str):
 
     try:
         with Image.open(path) as image:
-            return np.asarray(image.convert("RGB"), dtype=np.uint8)
+            return np.ascontiguousarray(np.array(image.convert("RGB"), dtype=np.uint8))
     except (UnidentifiedImageError, OSError, ValueError) as error:
         raise ParameterError(parameter, str(path), "texture_unreadable",
                              detail=str(error)) from None

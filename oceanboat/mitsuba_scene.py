@@ -218,17 +218,28 @@ def _visible_sun_radiance(light: Lighting) -> np.ndarray:
     return sun_radiance(light.sun_irradiance, light.sun_angular_radius)
 
 
+def boat_dimensions(scene: Scene):
+    """The scene's :class:`oceanboat.boat.BoatDimensions`."""
+    from oceanboat.boat import BoatDimensions
+
+    b = scene.boat
+    return BoatDimensions(length=b.length, width=b.width, board_height=b.board_height,
+                          nose_length=b.nose_length, mast_height=b.mast_height,
+                          sail_width=b.sail_width, sail_height=b.sail_height)
+
+
 def boat_meshes(scene: Scene):
-    """The boat's trimesh meshes in the world frame, posed by the scene."""
-    from oceanboat.boat import BoatDimensions, boat_meshes as build
+    """The boat's trimesh meshes in the world frame, posed by the scene.
+
+    The sail's boom follows the wind (:func:`oceanboat.wind.boom_angle`).
+    """
+    from oceanboat.boat import boat_meshes as build
     from oceanboat.wind import boom_angle
 
     b = scene.boat
-    dims = BoatDimensions(length=b.length, width=b.width, board_height=b.board_height,
-                          nose_length=b.nose_length, mast_height=b.mast_height,
-                          sail_width=b.sail_width, sail_height=b.sail_height)
-    return build(dims, position_xz=tuple(b.position), heading_deg=b.heading, draft=b.draft,
-                 mass_kg=b.mass, boom_angle_deg=boom_angle(b.heading, scene.wind.direction),
+    return build(boat_dimensions(scene), position_xz=tuple(b.position), heading_deg=b.heading,
+                 draft=b.draft, mass_kg=b.mass,
+                 boom_angle_deg=boom_angle(b.heading, scene.wind.direction),
                  rotation_deg=scene.sun.rotation)
 
 

@@ -244,6 +244,16 @@ class OctaveLattice:
     wavenumber: float
 
 
+def octave_jitter_deg(i: int, seed: int = 0) -> float:
+    """Rotation [deg] of octave i's lattice from the base direction, in ±OCTAVE_JITTER_DEG.
+
+    A golden-ratio sequence shifted by the seed (octave 0 of seed 0 is not
+    turned): successive octaves are turned far apart, and no two of the first
+    dozen share a direction.
+    """
+    return ((i * _GOLDEN + seed * 0.3819660112501051 + 0.5) % 1.0 - 0.5) * 2.0 * OCTAVE_JITTER_DEG
+
+
 def octave_lattices(*, octaves: int, persistence: float, frequency: float, seed: int = 0,
                     angle_deg: float = 0.0, stretch=(1.0, 1.0), drift=None,
                     origin=(0.0, 0.0)) -> list[OctaveLattice]:
@@ -282,8 +292,7 @@ def octave_lattices(*, octaves: int, persistence: float, frequency: float, seed:
     ox, oy = float(origin[0]), float(origin[1])
     result = []
     for i in range(octaves):
-        jitter = ((i * _GOLDEN + seed * 0.3819660112501051) % 1.0 - 0.5) * 2.0 * OCTAVE_JITTER_DEG
-        phi = np.radians(angle_deg + jitter)
+        phi = np.radians(angle_deg + octave_jitter_deg(i, seed))
         c, s = np.cos(phi), np.sin(phi)
         scale = frequency * 2.0 ** i
         matrix = scale * np.array([[su * c, su * s], [-sc * s, sc * c]])

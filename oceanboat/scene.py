@@ -70,7 +70,7 @@ class Camera:
     target: tuple | None = param(None, "vector", "point to look at (overrides direction)",
                                  unit="m", low=-1e6, high=1e6, optional=True)
     fov: float = param(45.0, "float", "horizontal field of view", unit="deg",
-                       low=1.0, high=170.0)
+                       low=0.1, high=170.0)
     up: tuple = param((0.0, 1.0, 0.0), "vector", "up vector", low=-1e6, high=1e6)
     follow_boat: bool = param(False, "bool", "in animations, keep the boat at the same "
                               "place in the frame")

@@ -75,15 +75,29 @@ def cox_munk_crosswind(wind_speed):
     return CM_CROSSWIND[0] + CM_CROSSWIND[1] * np.asarray(wind_speed, dtype=float)
 
 
-def wind_stretch(wind_speed: float) -> tuple[float, float]:
-    """(along, across) lattice stretch with the Cox–Munk upwind/crosswind ratio.
+def wind_stretch(wind_speed: float, *, octaves: int = 1, persistence: float = 0.5,
+                 seed: int = 0) -> tuple[float, float]:
+    """(along, across) lattice stretch giving the Cox–Munk upwind/crosswind ratio.
 
-    ku²/kc² = σu²/σc² and (ku² + kc²)/2 = 1, so the stretch leaves the total
-    mean square slope unchanged. Crests then run across the wind.
+    The ratio of the along- to the across-wind mean square slope of the noise
+    becomes σu²/σc², with (ku² + kc²)/2 = 1 so that the total mean square slope
+    is unchanged; crests then run across the wind. Each octave's lattice is
+    turned by its jitter φ_i (:func:`oceanboat.noise.octave_jitter_deg`), which
+    mixes the two axes: with A = Σ W_i cos²φ_i / Σ W_i (W_i = (4p²)^i, the
+    octave's share of slope variance) and B = 1 − A, the measured ratio is
+    (A r + B)/(B r + A) for r = ku²/kc², solved here for r.
     """
+    from oceanboat.noise import octave_jitter_deg
+
     v = max(float(wind_speed), ANISOTROPY_MIN_WIND)
-    su, sc = float(cox_munk_upwind(v)), float(cox_munk_crosswind(v))
-    return math.sqrt(2.0 * su / (su + sc)), math.sqrt(2.0 * sc / (su + sc))
+    q = float(cox_munk_upwind(v)) / float(cox_munk_crosswind(v))
+    shares = [(4.0 * persistence * persistence) ** i for i in range(octaves)]
+    a = sum(w * math.cos(math.radians(octave_jitter_deg(i, seed))) ** 2
+            for i, w in enumerate(shares)) / sum(shares)
+    b = 1.0 - a
+    # a > 0.5 always (jitter ≤ 40°); guard the denominator for extreme ratios anyway.
+    r = max((q * a - b) / max(a - q * b, 1e-3), 1e-3)
+    return math.sqrt(2.0 * r / (1.0 + r)), math.sqrt(2.0 / (1.0 + r))
 
 
 def measure_unit_slope_variance(kind: str, smoothing: bool, samples: int = 2_000_000,
@@ -233,7 +247,8 @@ def water_bsdf_dict(*, color, ior: float = 1.333, noise: str = "value", octaves:
     time = _number("water.time", time, -1e7, 1e7)
     seed = _integer("render.seed", seed, 0, 2 ** 31 - 1)
     footprint_per_metre = _number("camera.fov", footprint_per_metre, 0.0, 1.0)
-    stretch = wind_stretch(wind_speed) if anisotropic else (1.0, 1.0)
+    stretch = (wind_stretch(wind_speed, octaves=octaves, persistence=persistence, seed=seed)
+               if anisotropic else (1.0, 1.0))
     if amplitude is None:
         amplitude = amplitude_from_wind(wind_speed, noise=noise, octaves=octaves,
                                         persistence=persistence, frequency=frequency,

@@ -274,7 +274,9 @@ class WhittedIntegrator(mi.SamplingIntegrator):
                 s, n_rays = self._transmittance(scene, si, ds.p, lit)
                 rays += n_rays
                 r_l = 2.0 * cos_l * nf - ds.d
-                phong = dr.power(dr.maximum(dr.dot(r_l, v), 0.0), p)
+                cos_rv = dr.dot(r_l, v)
+                # select: 0^0 would be NaN in Dr.Jit's exp2/log2 power
+                phong = dr.select(cos_rv > 0, dr.power(cos_rv, p), 0.0)
                 if self.consistent:
                     f = (kd * inv_pi * color
                          + ks * (p + 2.0) * (0.5 * inv_pi) * phong) * cos_l

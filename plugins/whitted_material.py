@@ -125,7 +125,7 @@ class WhittedMaterial(mi.BSDF):
         self.m_kt = mi.Float(values["kt"])
         self.m_ior = mi.Float(values["ior"])
         self.m_color = props.get_texture("color", 0.5)
-        self.m_bump = props.get_texture("bump") if props.has_property("bump") else None
+        self.m_bump = props.get_texture("bump") if "bump" in props else None
         self.m_bump_scale = mi.Float(float(props.get("bump_scale", 1.0)))
         self._make_opaque()
 
@@ -198,7 +198,8 @@ class WhittedMaterial(mi.BSDF):
         wo_u = mi.Vector3f(wo.x, wo.y, wo.z * flip)
         cos_o = wo_u.z
         cos_a = dr.maximum(dr.dot(_reflect_local(wi_u), wo_u), 0.0)
-        lobe = dr.power(cos_a, self.m_p)
+        # select: 0^0 would be NaN in Dr.Jit's exp2/log2 power
+        lobe = dr.select(cos_a > 0, dr.power(cos_a, self.m_p), 0.0)
         color = self.m_color.eval(si, same_side)
         kd, ks = self.m_kd, self.m_ks
         if ctx is not None:  # a context may select lobes (component index or flags)
@@ -255,7 +256,7 @@ class WhittedMaterial(mi.BSDF):
 
         # Diffuse: cosine-weighted; Phong: cos^p around the mirror direction.
         wo_d = mi.warp.square_to_cosine_hemisphere(sample2)
-        cos_a = dr.power(sample2.x, dr.rcp(self.m_p + 1.0))
+        cos_a = dr.select(sample2.x > 0, dr.power(sample2.x, dr.rcp(self.m_p + 1.0)), 0.0)
         sin_a = dr.safe_sqrt(1.0 - cos_a * cos_a)
         phi = dr.two_pi * sample2.y
         sp, cp = dr.sincos(phi)

@@ -135,6 +135,9 @@ def test_boat_export(tmp_path, capsys, suffix):
     assert main(["boat", "-o", str(output), "--set", "boat.length=7.5"]) == 0
     loaded = trimesh.load(output, force="mesh")
     assert loaded.extents[0] == pytest.approx(7.5, rel=1e-4)
+    if suffix != ".ply":  # OBJ and GLB keep the parts apart: the hull alone is checked
+        hull = trimesh.load(output, force="scene").geometry["hull"]
+        assert hull.is_watertight and hull.extents[0] == pytest.approx(7.5, rel=1e-4)
 
 
 def test_boat_export_bad_suffix(tmp_path, capsys):

@@ -1,0 +1,100 @@
+"""The Mitsuba translation: environment map convention, sun disc, horizon, determinism."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from oceanboat import mitsuba_scene as ms
+from oceanboat import sky
+from oceanboat.render import Renderer
+from oceanboat.scene import apply_overrides, default_scene
+
+TINY = {"render.width": 40, "render.height": 24, "render.spp": 2}
+
+
+def test_envmap_convention_matches_mitsuba(mi):
+    """The baked map, evaluated by Mitsuba's envmap, gives our sky in each direction."""
+    import drjit as dr
+
+    directions = sky.envmap_directions(256, 128)
+    radiance = sky.gradient_sky(directions, (0.1, 0.2, 0.9), (0.9, 0.8, 0.7))
+    emitter = mi.load_dict({"type": "envmap", "bitmap": mi.Bitmap(radiance.astype(np.float32))})
+    probes = np.array([[0.0, 1.0, 0.0], [0.6, 0.5, 0.62], [-0.7, 0.3, 0.2], [0.1, 0.05, -0.99]])
+    probes /= np.linalg.norm(probes, axis=1, keepdims=True)
+    si = dr.zeros(mi.SurfaceInteraction3f, len(probes))
+    si.wi = -mi.Vector3f(probes[:, 0], probes[:, 1], probes[:, 2])
+    values = emitter.eval(si)
+    got = np.stack([np.array(values[i]) for i in range(3)], axis=-1)
+    expected = sky.gradient_sky(probes, (0.1, 0.2, 0.9), (0.9, 0.8, 0.7))
+    np.testing.assert_allclose(got, expected, rtol=0.03, atol=2e-3)
+
+
+def test_hemisphere_irradiance_of_a_constant_sky_is_pi_l():
+    directions = sky.envmap_directions(512, 256)
+    radiance = np.ones(directions.shape)
+    np.testing.assert_allclose(sky.hemisphere_irradiance(directions, np.where(
+        directions[..., 1:2] >= 0, radiance, 0.0)), [math.pi] * 3, rtol=2e-3)
+
+
+def test_sun_disc_has_the_sun_angular_size_and_irradiance(mi):
+    scene = default_scene()
+    light = ms.lighting(scene, mi)
+    assert math.degrees(light.sun_angular_radius) == pytest.approx(0.2664, abs=2e-4)
+    transform = np.array(ms.sun_transform(mi, scene, light).matrix)
+    radius, centre = transform[0, 0], transform[:3, 3]
+    distance = np.linalg.norm(centre - np.array(scene.camera.position))
+    assert radius / distance == pytest.approx(math.tan(light.sun_angular_radius), rel=1e-6)
+    solid_angle = 2 * math.pi * (1 - math.cos(light.sun_angular_radius))
+    np.testing.assert_allclose(ms.sun_radiance(light.sun_irradiance, light.sun_angular_radius)
+                               * solid_angle, light.sun_irradiance)
+
+
+def test_sun_below_the_horizon_gives_no_light(mi):
+    scene = default_scene().replace("sun.datetime", "2024-07-15T02:00:00+03:00")
+    light = ms.lighting(scene, mi)
+    assert light.sun_elevation_deg < -5 and not light.sun_visible
+    assert np.all(light.sun_irradiance == 0.0)
+    image = Renderer(apply_overrides(scene, TINY)).render().image
+    assert np.isfinite(image).all() and image.max() < 1.0
+
+
+@pytest.mark.parametrize("height", [1.5, 40.0, 2000.0])
+def test_horizon_is_a_clean_line_at_any_camera_height(mi, height):
+    """Every pixel below the horizon sees water (a finite depth), every one above sees sky."""
+    scene = apply_overrides(default_scene(), {
+        "camera.position": [0.0, height, 500.0], "camera.direction": [1.0, 0.0, 0.0],
+        "camera.fov": 0.5, "render.width": 8, "render.height": 64, "render.spp": 1,
+        "render.sampler": "regular", "render.aovs": True, "boat.position": [0.0, -400.0]})
+    result = Renderer(scene).render()
+    depth = result.layers["depth.Y"][:, 4]
+    rows = np.arange(64)
+    # Pixel row centres' elevation (rad); the true horizon of a flat sea is at 0.
+    half = math.tan(math.radians(0.25)) * 64 / 8
+    elevation = np.arctan(half * (1 - 2 * (rows + 0.5) / 64))
+    water = depth > 0
+    assert np.all(water[elevation < -1e-4]) and not np.any(water[elevation > 1e-4])
+    assert np.isfinite(result.image).all()
+
+
+def test_same_seed_same_image_and_another_seed_another(mi):
+    renderer = Renderer(apply_overrides(default_scene(), TINY))
+    first, again = renderer.render(seed=3).image, renderer.render(seed=3).image
+    np.testing.assert_array_equal(first, again)
+    assert not np.array_equal(first, renderer.render(seed=4).image)
+
+
+def test_passes_and_bands_render_the_same_picture(mi, monkeypatch):
+    # Looking east, away from the low western sun: no glitter, so the means are stable.
+    scene = apply_overrides(default_scene(), {**TINY, "render.spp": 16,
+                                              "camera.direction": [0.0, -0.05, 1.0]})
+    whole = Renderer(scene).render().image
+    from oceanboat import render as render_module
+
+    monkeypatch.setattr(render_module, "MAX_LANES", 40 * 6 * 2)  # bands of 6 rows, 2 spp
+    split = Renderer(scene).render().image
+    assert split.shape == whole.shape
+    # Independent samples: each row's mean agrees within noise (rows keep their place).
+    np.testing.assert_allclose(split.mean(axis=(1, 2)), whole.mean(axis=(1, 2)), rtol=0.15)
