@@ -78,7 +78,7 @@ def stock_water(mi, params):
     # bumpmap's gradient is per unit uv: with the to_uv repeat, one tile = 1 uv
     # unit over TILE_M metres along dp_du (2e6 m per uv unit of the surface).
     return {"type": "bumpmap", "texture": texture, "scale": params["amplitude"],
-            "bsdf": {"type": "dielectric", "int_ior": params["int_ior"]}}
+            "bsdf": {"type": "dielectric", "int_ior": params["int_ior"], "ext_ior": 1.0}}
 
 
 def time_render(mi, scene, repeats):

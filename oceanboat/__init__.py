@@ -23,6 +23,13 @@ Example
 from importlib import import_module
 
 from oceanboat._version import __version__
+from oceanboat.llvm import prepare_environment
+
+# Dr.Jit picks its libLLVM as it is imported, and may pick one that aborts the
+# process (LLVM 15); pointing it at a working one now lets `import mitsuba`
+# come after `import oceanboat`. Only an environment variable is set; nothing
+# else happens at import.
+prepare_environment()
 
 # Public name → module. Loaded on first use (PEP 562), so that `import oceanboat`
 # and `oceanboat sun` stay fast and nothing heavy (trimesh, Mitsuba) loads early.

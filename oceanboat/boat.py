@@ -516,6 +516,18 @@ def build_boat(dims: BoatDimensions, boom_angle_deg: float = 0.0) -> BoatMeshes:
     return BoatMeshes(**parts)
 
 
+def mitsuba_texcoords(mesh: trimesh.Trimesh) -> np.ndarray:
+    """UVs of ``mesh`` as ``mi.Mesh`` expects them: (u, 1 − v), float32 (n, 2).
+
+    The meshes use the OBJ / OpenGL convention (v = 0 at the bottom row of an
+    image, v up the sail); Mitsuba's ``vertex_texcoords`` put v = 0 at the top
+    row (its OBJ and PLY loaders flip v on reading, ``flip_tex_coords``).
+    Passing ``mesh.visual.uv`` unflipped shows textures upside down.
+    """
+    uv = np.asarray(mesh.visual.uv, dtype=np.float64)
+    return np.stack([uv[:, 0], 1.0 - uv[:, 1]], axis=1).astype(np.float32)
+
+
 # --------------------------------------------------------------------------
 # Buoyancy
 
@@ -673,6 +685,24 @@ def boat_meshes(dims: BoatDimensions | None = None, *, position_xz=(0.0, 0.0),
 EXPORT_EXTENSIONS = (".ply", ".obj", ".glb")
 
 
+def _obj_text(parts: dict[str, trimesh.Trimesh]) -> str:
+    """OBJ text with one named object per part, its normals and UVs, no MTL.
+
+    Written here because trimesh's OBJ export of a Scene recomputes the vertex
+    normals (losing the crease-aware ones) and refers to a material file.
+    """
+    lines = ["# oceanboat boat: hull, mast, sail (metres, +y up)"]
+    offset = 1  # OBJ indices are 1-based and global to the file
+    for name, mesh in parts.items():
+        lines.append(f"o {name}")
+        lines += [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in mesh.vertices]
+        lines += [f"vt {u:.9g} {v:.9g}" for u, v in np.asarray(mesh.visual.uv)]
+        lines += [f"vn {x:.9g} {y:.9g} {z:.9g}" for x, y, z in mesh.vertex_normals]
+        lines += ["f " + " ".join(f"{i}/{i}/{i}" for i in face + offset) for face in mesh.faces]
+        offset += len(mesh.vertices)
+    return "\n".join(lines) + "\n"
+
+
 def export_boat(meshes: BoatMeshes, path) -> Path:
     """Write all three parts to one ``.ply``, ``.obj`` or ``.glb`` file, atomically.
 
@@ -703,11 +733,7 @@ def export_boat(meshes: BoatMeshes, path) -> Path:
     if ext == ".ply":
         data = trimesh.util.concatenate(list(parts.values())).export(file_type="ply")
     elif ext == ".obj":
-        data = trimesh.exchange.obj.export_obj(scene, include_normals=True, include_texture=True,
-                                               header="oceanboat boat (hull, mast, sail)")
-        # Drop the reference to a material file that is not written (one file).
-        data = "\n".join(line for line in data.splitlines()
-                         if not line.startswith(("mtllib", "usemtl"))) + "\n"
+        data = _obj_text(parts)
     else:
         data = scene.export(file_type="glb")
     payload = data.encode() if isinstance(data, str) else data

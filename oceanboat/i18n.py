@@ -143,6 +143,14 @@ MESSAGES: dict[str, dict[str, str]] = {
                "`apt-get install libllvm19`, либо укажите в DRJIT_LIBLLVM_PATH путь к libLLVM.so "
                "версии 16 или новее."),
     },
+    "llvm_imported_first": {
+        "en": ("Dr.Jit was imported before oceanboat and loaded LLVM {version}, which aborts "
+               "inside the JIT. Import oceanboat before mitsuba/drjit, or set "
+               "DRJIT_LIBLLVM_PATH to a libLLVM.so of version 16 or newer before starting Python."),
+        "ru": ("Dr.Jit был импортирован раньше oceanboat и загрузил LLVM {version}, которая "
+               "аварийно завершается в JIT. Импортируйте oceanboat раньше mitsuba/drjit или "
+               "укажите DRJIT_LIBLLVM_PATH (libLLVM.so версии 16 или новее) до запуска Python."),
+    },
     "llvm_env_bad": {
         "en": "DRJIT_LIBLLVM_PATH={path}: {detail}",
         "ru": "DRJIT_LIBLLVM_PATH={path}: {detail}",
@@ -209,6 +217,31 @@ MESSAGES: dict[str, dict[str, str]] = {
                "finish the sequence, or choose another folder"),
         "ru": ("в папке {path} уже есть кадры этой анимации ({count}); добавьте --resume, "
                "чтобы досчитать последовательность, или выберите другую папку"),
+    },
+    "not_a_folder": {
+        "en": "{path} exists and is not a folder",
+        "ru": "{path} существует и не является папкой",
+    },
+    "video_frames_missing": {
+        "en": ("the video needs all {total} frames in {path}; frame {index} is missing or "
+               "damaged (finish the sequence with --resume)"),
+        "ru": ("для видео нужны все {total} кадров в {path}; кадр {index} отсутствует или "
+               "повреждён (досчитайте последовательность с --resume)"),
+    },
+    "gif_fps": {
+        "en": ("please enter at most {high} frames per second for a GIF (its frame delays "
+               "are in hundredths of a second, and viewers slow shorter delays down)"),
+        "ru": ("для GIF введите не больше {high} кадров в секунду (задержки кадров в GIF "
+               "задаются в сотых долях секунды, а более короткие программы просмотра "
+               "замедляют)"),
+    },
+    "video_failed": {
+        "en": "cannot write the video {path}: {detail}",
+        "ru": "невозможно записать видео {path}: {detail}",
+    },
+    "animation_done": {
+        "en": "{rendered} frame(s) rendered, {kept} already complete, in {path}",
+        "ru": "построено кадров: {rendered}, уже готовых: {kept}, в папке {path}",
     },
 }
 

@@ -115,10 +115,23 @@ def ensure_llvm() -> Path:
 
         loaded = dr.detail.llvm_version() if dr.has_backend(dr.JitBackend.LLVM) else None
         if loaded is not None and loaded[0] < MIN_LLVM_VERSION:
-            raise LLVMNotFoundError(
-                "llvm_missing",
-                detail=f" (Dr.Jit was imported before oceanboat and loaded LLVM {loaded[0]})")
+            raise LLVMNotFoundError("llvm_imported_first", version=loaded[0])
         return Path(os.environ.get("DRJIT_LIBLLVM_PATH", "libLLVM"))
     path = find_llvm()
     os.environ["DRJIT_LIBLLVM_PATH"] = str(path)
     return path
+
+
+def prepare_environment() -> None:
+    """Set ``DRJIT_LIBLLVM_PATH`` early if it is unset and a usable libLLVM exists.
+
+    Called when ``oceanboat`` is imported, so that a later ``import mitsuba``
+    (Dr.Jit loads libLLVM as it is imported) finds a working library. It never
+    raises: :func:`ensure_llvm`, called before rendering, reports problems.
+    """
+    if "drjit" in sys.modules or os.environ.get("DRJIT_LIBLLVM_PATH"):
+        return
+    try:
+        os.environ["DRJIT_LIBLLVM_PATH"] = str(find_llvm())
+    except LLVMNotFoundError:
+        pass

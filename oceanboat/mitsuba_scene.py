@@ -293,11 +293,7 @@ def integrator_dict(scene: Scene, light: Lighting) -> dict:
     """The integrator entry: ``whitted`` (default) or Mitsuba's ``path``."""
     r = scene.render
     if r.integrator == "path":
-        integrator = {"type": "path", "max_depth": r.max_depth}
-        if r.aovs:
-            integrator = {"type": "aov", "aovs": "depth.Y:depth,normal:sh_normal,shape:shape_index",
-                          "integrator": integrator}
-        return integrator
+        return {"type": "path", "max_depth": r.max_depth}
     return {"type": "whitted", "max_depth": r.max_depth, "consistent": r.consistent,
             "aovs": r.aovs, "ambient": {"type": "rgb", "value": light.ambient.tolist()}}
 

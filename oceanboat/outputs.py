@@ -21,7 +21,14 @@ from oceanboat.errors import OceanboatError, ParameterError
 IMAGE_SUFFIXES = (".png", ".exr")
 
 
-def _atomic(path: Path, write: Callable[[Path], None]) -> None:
+def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
+    """Call ``write(temporary)`` on a temporary path next to ``path``, then rename it over ``path``.
+
+    The temporary file has the target's suffix (tools such as ffmpeg choose
+    the format from it) and a hidden name ``.<name>.<random><suffix>``. If
+    ``write`` raises (or the process is interrupted), the temporary file is
+    removed and ``path`` is left as it was.
+    """
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
     try:
@@ -39,9 +46,13 @@ def _atomic(path: Path, write: Callable[[Path], None]) -> None:
         raise
 
 
+#: The earlier private name (tests/test_outputs.py uses it).
+_atomic = atomic_write
+
+
 def atomic_write_bytes(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically."""
-    _atomic(Path(path), lambda tmp: tmp.write_bytes(data))
+    atomic_write(Path(path), lambda tmp: tmp.write_bytes(data))
 
 
 def display_rgb(radiance: np.ndarray, exposure: float = 0.0) -> np.ndarray:
@@ -74,7 +85,7 @@ def save_png(path: str | Path, radiance: np.ndarray, exposure: float = 0.0) -> P
     from PIL import Image
 
     pixels = to_srgb8(radiance, exposure)
-    _atomic(Path(path), lambda tmp: Image.fromarray(pixels, "RGB").save(tmp, format="PNG"))
+    atomic_write(Path(path), lambda tmp: Image.fromarray(pixels, "RGB").save(tmp, format="PNG"))
     return Path(path)
 
 
@@ -105,7 +116,7 @@ def save_exr(path: str | Path, radiance: np.ndarray, layers: Mapping[str, np.nda
         with OpenEXR.File(header, channels) as exr:
             exr.write(str(tmp))
 
-    _atomic(Path(path), write)
+    atomic_write(Path(path), write)
     return Path(path)
 
 

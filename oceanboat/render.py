@@ -11,6 +11,7 @@ that are rendered in bands of rows.
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import math
 from dataclasses import dataclass, field
@@ -101,6 +102,13 @@ class Renderer:
         self._light = ms.lighting(scene, self.mi)
         self.mi_scene = self.mi.load_dict(ms.to_mitsuba_dict(scene, self.mi, self._light))
         self.params = self.mi.traverse(self.mi_scene)
+        # Under `path`, the AOVs come from a Whitted pass: the same geometry, and the
+        # water's bumped normal (which Mitsuba's own `aov` integrator cannot see).
+        self._aov_integrator = None
+        if scene.render.aovs and scene.render.integrator == "path":
+            whitted = dataclasses.replace(scene.render, integrator="whitted")
+            self._aov_integrator = self.mi.load_dict(ms.integrator_dict(
+                dataclasses.replace(scene, render=whitted), self._light))
 
     def _sensor(self, first_row: int, rows: int):
         r = self.scene.render
@@ -110,9 +118,6 @@ class Renderer:
         sensor["film"].update({"crop_offset_x": 0, "crop_offset_y": first_row,
                                "crop_width": r.width, "crop_height": rows})
         return self.mi.load_dict(sensor)
-
-    def _channel_names(self) -> list[str]:
-        return list(self.mi_scene.integrator().aov_names())
 
     def render(self, seed: int | None = None, spp: int | None = None) -> RenderResult:
         """Render the current scene.
@@ -124,45 +129,38 @@ class Renderer:
         spp
             Samples per pixel (default: ``render.spp``).
         """
-        mi = self.mi
         r = self.scene.render
         seed = r.seed if seed is None else seed
         spp = r.spp if spp is None else spp
-        bands = []
-        for first_row, rows in _bands(r.width, r.height):
-            sensor = self._sensor(first_row, rows)
-            total = None
-            passes = _passes(r.width, rows, spp)
-            for index, count in enumerate(passes):
-                # Seeds of passes are spread so no two passes share a sequence.
-                pass_seed = (seed + 7919 * index) % (2**31)
-                image = np.array(mi.render(self.mi_scene, sensor=sensor, seed=pass_seed,
-                                           spp=count), dtype=np.float64)
-                total = image * count if total is None else total + image * count
-            bands.append(total / spp)
-        data = np.concatenate(bands, axis=0)
-        rgb, layers = self._split_channels(data)
+        channels = self._render_channels(None, seed, spp)
+        rgb = np.stack([channels["R"], channels["G"], channels["B"]], axis=-1)
+        if self._aov_integrator is not None:
+            channels = self._render_channels(self._aov_integrator, seed, spp)
+        layers = {name: values.astype(np.float32) for name, values in channels.items()
+                  if name not in ("R", "G", "B")}
         return RenderResult(np.nan_to_num(rgb, nan=0.0, posinf=0.0).astype(np.float32),
                             layers, self.scene)
 
-    def _split_channels(self, data: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        names = self._channel_names()
-        rgb = data[..., :3]
-        raw = {name: data[..., 3 + i] for i, name in enumerate(names)}
-        if self.scene.render.integrator == "path" and raw:
-            return rgb, self._path_layers(raw)
-        return rgb, {name: values.astype(np.float32) for name, values in raw.items()}
-
-    def _path_layers(self, raw: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-        """Layers of Mitsuba's ``aov`` integrator renamed as the Whitted ones."""
-        shapes = self.mi_scene.shapes()
-        boat = [i for i, s in enumerate(shapes) if s.id().startswith("boat_")]
-        index = np.rint(raw.get("shape.Y", np.full_like(raw["depth.Y"], -1.0)))
-        layers = {"depth.Y": raw["depth.Y"],
-                  "normal.X": raw["normal.X"], "normal.Y": raw["normal.Y"],
-                  "normal.Z": raw["normal.Z"],
-                  "boat.Y": np.isin(index, boat).astype(np.float64)}
-        return {name: values.astype(np.float32) for name, values in layers.items()}
+    def _render_channels(self, integrator, seed: int, spp: int) -> dict[str, np.ndarray]:
+        """Every film channel by name (R, G, B and the AOVs), in bands and passes."""
+        r = self.scene.render
+        bands = []
+        names: list[str] = []
+        for first_row, rows in _bands(r.width, r.height):
+            sensor = self._sensor(first_row, rows)
+            total = None
+            for index, count in enumerate(_passes(r.width, rows, spp)):
+                # Seeds of passes are spread so no two passes share a sequence.
+                pass_seed = (seed + 7919 * index) % (2**31)
+                self.mi.render(self.mi_scene, sensor=sensor, integrator=integrator,
+                               seed=pass_seed, spp=count)
+                bitmap = sensor.film().bitmap()
+                names = [channel.name for channel in bitmap.struct_()]
+                image = np.array(bitmap, dtype=np.float64) * count
+                total = image if total is None else total + image
+            bands.append(total / spp)
+        data = np.concatenate(bands, axis=0)
+        return {name: data[..., i] for i, name in enumerate(names)}
 
     def update(self, scene: Scene) -> None:
         """Change the loaded scene to ``scene`` in place (no reload, kernels reused).

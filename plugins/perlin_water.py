@@ -72,6 +72,9 @@ Like stock ``bumpmap``, the BSDF rotates ``wi`` into the perturbed frame,
 samples an exact Fresnel dielectric there (as stock ``dielectric``), rotates
 ``wo`` back and rejects samples that change hemisphere between the two
 frames, so the integrator only ever sees the unperturbed ``si.sh_frame``.
+Unlike ``bumpmap`` it also rejects samples whose ``wi`` is on different sides
+of the two frames (a bump facing away from the viewer at grazing angles):
+their "reflection" would head into the water. Such lanes carry weight 0.
 Both lobes are Dirac deltas: ``eval`` and ``pdf`` are 0. In radiance mode
 transmission is scaled by η_ti² (as ``dielectric``).
 
@@ -120,7 +123,7 @@ class PerlinWater(mi.BSDF):
         self.frequency = float(props.get("frequency", 0.25))
         self.smoothing = bool(props.get("smoothing", True))
         self.seed = int(props.get("seed", 0))
-        if props.has_property("color"):
+        if "color" in props:
             self.color = props.get_texture("color")
         else:
             self.color = mi.load_dict({"type": "rgb", "value": [0.02, 0.08, 0.12]})
@@ -221,9 +224,12 @@ class PerlinWater(mi.BSDF):
             weight = dr.select(selected_t, weight * dr.square(eta_ti), weight)
 
         # Back to the unperturbed frame; reject samples whose side differs
-        # between the two frames (as stock bumpmap).
+        # between the two frames (as stock bumpmap), and also those whose wi
+        # does (a back-facing bump seen at grazing angles: it is shadowed, and
+        # its "reflection" would go into the water).
         bs.wo = si.to_local(frame.to_world(wo))
-        valid = active & (mi.Frame3f.cos_theta(wo) * mi.Frame3f.cos_theta(bs.wo) > 0.0)
+        valid = (active & (mi.Frame3f.cos_theta(wo) * mi.Frame3f.cos_theta(bs.wo) > 0.0)
+                 & (cos_theta_i * mi.Frame3f.cos_theta(si.wi) > 0.0))
         bs.pdf = dr.select(valid, bs.pdf, 0.0)
         return bs, mi.Color3f(dr.select(valid, weight, 0.0))
 

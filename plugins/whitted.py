@@ -267,10 +267,12 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             local = mi.Color3f(0.0)
             if not self.consistent:
                 local += ka * ambient * color
+            # Pure mirrors and dielectrics (the water) have no direct term: no shadow ray.
+            glossy = shade & (kd + ks > 0)
             for light in lights:
-                ds, w_light = light.sample_direction(si, sampler.next_2d(shade), shade)
+                ds, w_light = light.sample_direction(si, sampler.next_2d(glossy), glossy)
                 cos_l = dr.dot(nf, ds.d)
-                lit = shade & (ds.pdf > 0) & (cos_l > 0) & (dr.max(w_light) > 0)
+                lit = glossy & (ds.pdf > 0) & (cos_l > 0) & (dr.max(w_light) > 0)
                 s, n_rays = self._transmittance(scene, si, ds.p, lit)
                 rays += n_rays
                 r_l = 2.0 * cos_l * nf - ds.d
@@ -303,6 +305,13 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             m_t = _max3(beta_t)
             live_r = deeper & (m_r >= threshold)
             live_t = deeper & (m_t >= threshold) & ~tir
+            if self.consistent:
+                # As stock bumpmap (and perlin_water) do under path: a child whose side of
+                # the geometric surface disagrees with its kind (a reflection into the
+                # surface, a refraction out of it) is dropped.
+                side_v = dr.dot(v, si.n)
+                live_r &= dr.dot(d_r, si.n) * side_v > 0
+                live_t &= dr.dot(d_t, si.n) * side_v < 0
             both = live_r & live_t
             park = both & ~pend_valid
             # Follow the heavier child; park the other, or choose at random if the slot is taken.

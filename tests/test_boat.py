@@ -21,6 +21,7 @@ from oceanboat.boat import (
     buoyancy_draft,
     build_boat,
     export_boat,
+    mitsuba_texcoords,
     place_boat,
     submerged_volume,
 )
@@ -171,6 +172,17 @@ def test_sail_uv_spans_the_unit_square_on_each_face():
         face_ids = np.flatnonzero(np.isclose(sail.face_normals[:, 2], sign))
         corners = uv[np.unique(sail.faces[face_ids])]
         assert sorted(map(tuple, np.round(corners, 12))) == [(0, 0), (0, 1), (1, 0), (1, 1)]
+
+
+def test_mitsuba_texcoords_flip_v():
+    sail = build_boat(DIMS["default"]).sail
+    uv = np.asarray(sail.visual.uv)
+    flipped = mitsuba_texcoords(sail)
+    assert flipped.dtype == np.float32 and flipped.shape == uv.shape
+    np.testing.assert_allclose(flipped, np.stack([uv[:, 0], 1.0 - uv[:, 1]], axis=1), atol=1e-7)
+    # The head of the sail (top) gets Mitsuba's v = 0: the image's top row.
+    head = sail.vertices[:, 1] == sail.vertices[:, 1].max()
+    assert np.all(flipped[head, 1] == 0.0)
 
 
 # -- mast and sail ---------------------------------------------------------------
