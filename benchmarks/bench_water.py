@@ -4,8 +4,9 @@ Same scene (a camera 3 m above the sea looking toward the horizon, a sky
 envmap with a dark lower hemisphere, a sun sphere), same run, Mitsuba's
 ``path`` integrator (max depth 6). The stock version bumps the dielectric with
 a bitmap of the same height field (1024² texels over a 64 m tile, repeated).
-Kernels are warm: each scene is rendered once to compile, then timed
-``--repeats`` times; the median is reported. Writes JSON to ``--out`` (or
+Kernels are warm: each scene is rendered once to compile, then the two are
+timed in turn ``--repeats`` times; the ratio is the median of the per-round
+ratios (robust to load from other processes), medians of each are reported too. Writes JSON to ``--out`` (or
 stdout).
 
 Usage::
@@ -65,13 +66,20 @@ def scene_dict(mi, water_bsdf, width, height, spp):
 
 
 def stock_water(mi, params):
-    """``bumpmap`` + ``dielectric`` with the height field baked over a tile."""
+    """``bumpmap`` + ``dielectric`` with the height field baked over a tile.
+
+    The same noise (kind, octaves, orientation) as ``params``, baked over one
+    TILE_M tile and repeated; bumpmap's ``scale`` is the amplitude a, as its
+    gradient is taken per surface uv (checked: the two renders have the same
+    mean radiance within noise).
+    """
     # Rectangle uv: u = (x/1e6 + 1)/2 along world x, v = (1 − z/1e6)/2 (local y = −z).
     coords = (np.arange(TEXELS) + 0.5) / TEXELS * TILE_M
     xx, zz = np.meshgrid(coords, -coords)  # rows: v increases ↔ z decreases
     height = fractal_noise(xx, zz, octaves=params["octaves"], persistence=params["persistence"],
                            frequency=params["frequency"], kind=params["noise"],
-                           smoothing=params["smoothing"])
+                           smoothing=params["smoothing"], angle_deg=params["wind_angle"],
+                           stretch=(params["stretch_along"], params["stretch_across"]))
     texture = {"type": "bitmap", "bitmap": mi.Bitmap(height.astype(np.float32)[..., None]),
                "raw": True, "filter_type": "bilinear", "wrap_mode": "repeat",
                "to_uv": mi.ScalarTransform4f().scale([2e6 / TILE_M, 2e6 / TILE_M, 1.0])}
@@ -81,16 +89,23 @@ def stock_water(mi, params):
             "bsdf": {"type": "dielectric", "int_ior": params["int_ior"], "ext_ior": 1.0}}
 
 
-def time_render(mi, scene, repeats):
+def time_render(mi, scene, seed):
     import drjit as dr
 
-    dr.eval(mi.render(scene, seed=0))  # compile (warm kernels from here on)
-    times = []
+    start = time.perf_counter()
+    dr.eval(mi.render(scene, seed=seed))
+    dr.sync_thread()
+    return time.perf_counter() - start
+
+
+def time_interleaved(mi, scenes, repeats):
+    """Warm every scene, then time them in turn, so that load changes hit both alike."""
+    for scene in scenes.values():
+        time_render(mi, scene, 0)  # compile: warm kernels from here on
+    times = {name: [] for name in scenes}
     for i in range(repeats):
-        start = time.perf_counter()
-        dr.eval(mi.render(scene, seed=i + 1))
-        dr.sync_thread()
-        times.append(time.perf_counter() - start)
+        for name, scene in scenes.items():
+            times[name].append(time_render(mi, scene, i + 1))
     return times
 
 
@@ -111,12 +126,13 @@ def main(argv=None):
                             wind_speed=7.0, wind_direction_deg=200.0, anisotropic=False,
                             footprint_per_metre=np.radians(60.0) / args.width)
     stock = stock_water(mi, water)
-    results = {}
-    for name, bsdf in (("perlin_water", water), ("bumpmap_dielectric", stock)):
-        scene = mi.load_dict(scene_dict(mi, bsdf, args.width, args.height, args.spp))
-        times = time_render(mi, scene, args.repeats)
-        results[name] = {"median_s": statistics.median(times), "times_s": times}
-    ratio = results["perlin_water"]["median_s"] / results["bumpmap_dielectric"]["median_s"]
+    scenes = {name: mi.load_dict(scene_dict(mi, bsdf, args.width, args.height, args.spp))
+              for name, bsdf in (("perlin_water", water), ("bumpmap_dielectric", stock))}
+    times = time_interleaved(mi, scenes, args.repeats)
+    results = {name: {"median_s": statistics.median(t), "times_s": t} for name, t in times.items()}
+    # Median of the per-round ratios: robust to other processes' load.
+    ratio = statistics.median(a / b for a, b in zip(times["perlin_water"],
+                                                    times["bumpmap_dielectric"], strict=True))
     report = {
         "benchmark": "water render cost, path, warm kernels",
         "variant": args.variant, "width": args.width, "height": args.height, "spp": args.spp,

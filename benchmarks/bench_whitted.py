@@ -86,6 +86,12 @@ def _time_all(kernels, repeat):
     return {name: min(values) for name, values in times.items()}
 
 
+def _render_sync(mi, dr, scene, integrator):
+    # Dr.Jit's LLVM backend launches kernels asynchronously: wait for the result.
+    dr.eval(mi.render(scene, integrator=integrator, seed=1))
+    dr.sync_thread()
+
+
 def _primary_kernel(mi, dr, scene, width, height, spp):
     """A kernel that intersects the camera rays of every sample with the scene, and no more.
 
@@ -134,7 +140,7 @@ def run(width=640, height=360, spp=16, repeat=5):
     kernels = {}
     for name, props in integrators.items():
         integrator = mi.load_dict(props)
-        kernels[name] = lambda i=integrator: dr.eval(mi.render(scene, integrator=i, seed=1))
+        kernels[name] = lambda i=integrator: _render_sync(mi, dr, scene, i)
     kernels["primary_rays"] = _primary_kernel(mi, dr, scene, width, height, spp)
     seconds = _time_all(kernels, repeat)
     for name in integrators:
@@ -162,7 +168,8 @@ def run(width=640, height=360, spp=16, repeat=5):
         "whitted_vs_direct_samples": whitted["samples_per_s"]
         / results["integrators"]["direct"]["samples_per_s"],
         "whitted_consistent_vs_path_samples": consistent["samples_per_s"] / path_rate,
-        "whitted_rays_vs_primary_rays": whitted["rays_per_s"] / results["primary_rays"]["rays_per_s"],
+        "whitted_rays_vs_primary_rays": whitted["rays_per_s"]
+        / results["primary_rays"]["rays_per_s"],
     }
     results["targets_met"] = {
         "samples_ge_1.0x_path": results["ratios"]["whitted_vs_path_samples"] >= 1.0,

@@ -1,4 +1,4 @@
-"""Animations, the renderer-free part: per-frame poses and resumable frame files.
+"""Animations: per-frame poses, resumable frame files, rendering and the video.
 
 An animation of ``animation.frames`` frames, ``animation.dt`` seconds apart,
 changes per frame only what moves (SPEC §5):
@@ -14,7 +14,13 @@ least 4 digits) in an output folder, each written atomically
 (:mod:`oceanboat.outputs`), so a killed run leaves only complete frames and
 perhaps a hidden temporary file, which :func:`remove_stale_temporaries`
 clears. ``--resume`` renders only the frames :func:`complete_frames` does
-not find complete. Nothing here imports Mitsuba.
+not find complete.
+
+:func:`animate` renders them: it loads the Mitsuba scene once
+(:class:`oceanboat.render.Renderer`) and changes it in place for each
+further frame, so the compiled kernels are reused; :func:`write_video`
+assembles the frames into an MP4 or a GIF. The pose and file helpers above
+it import no Mitsuba. See ``docs/animation.md``.
 """
 
 from __future__ import annotations

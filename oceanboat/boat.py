@@ -1,5 +1,9 @@
 """The boat: hull, mast and sail as trimesh meshes; draft from buoyancy; export.
 
+This is the public face of the boat. The hull's lofting, normals and UVs are
+in :mod:`oceanboat.hull`; the mast, the sail, buoyancy, placement and export
+are here.
+
 Frames (see :mod:`oceanboat.frame` for the world frame):
 
 * **Boat frame**: metres, +x toward the bow, +y up, +z to starboard. The
@@ -28,6 +32,7 @@ import trimesh
 
 from oceanboat.errors import ParameterError
 from oceanboat.frame import heading_rotation
+from oceanboat.hull import build_hull, deck_height, keel_height, make_mesh, stations
 
 #: Side of the mast's square cross-section as a fraction of the hull length
 #: (SPEC §4: "a fixed fraction of the boat length"): 15 cm on a 6 m boat.
@@ -38,26 +43,8 @@ SAIL_THICKNESS = 0.01
 #: Density of sea water (kg m⁻³) used for the draft.
 SEA_WATER_DENSITY = 1025.0
 #: Default boat mass (kg): the default 6 m hull then floats at a draft of
-#: about 0.19 m (boat plus crew of a small day-sailer).
+#: about 0.214 m (boat plus crew of a small day-sailer).
 DEFAULT_MASS_KG = 650.0
-
-# Hull shape, as fractions (the docs draw them):
-#: Half-breadth of the transom as a fraction of the half-beam.
-TRANSOM_FRACTION = 0.75
-#: Dip of the sheer line amidships below its height at the bow, × board height.
-SHEER_FRACTION = 0.12
-#: Rise of the keel at the stern (rocker), × board height.
-STERN_RISE_FRACTION = 0.25
-#: Rise of the keel at the bow (forefoot, where the stem starts), × board height.
-BOW_RISE_FRACTION = 0.45
-#: x of the lowest sheer point and the aft end of the flat keel, × length.
-LOW_POINT_FRACTION = -0.1
-#: Exponent of the section shape z = b·(1 − (1 − η)^k): k > 1 gives a V near
-#: the keel (deadrise) flaring to vertical topsides at the sheer.
-SECTION_EXPONENT = 3.0
-#: Width of the rounded edges (gunwale, transom, stem) as a fraction of the
-#: length, of the beam and of the board height: the smallest of the three.
-FILLET_FRACTIONS = (0.004, 0.015, 0.04)
 
 #: Allowed ranges of the dimensions (m); relations between them are in
 #: :meth:`BoatDimensions.check`.
@@ -70,12 +57,6 @@ RANGES = {
     "sail_width": (0.01, 200.0),
     "sail_height": (0.01, 500.0),
 }
-
-# Mesh resolution: stations aft of the bow taper, stations in the taper, and
-# points on each side of a section (from keel to sheer).
-_AFT_STATIONS = 24
-_NOSE_STATIONS = 16
-_SIDE_POINTS = 12
 
 
 def _check_number(parameter: str, value, low: float, high: float) -> float:
@@ -195,211 +176,7 @@ class BoatMeshes:
 
 
 # --------------------------------------------------------------------------
-# Hull lines: functions of x (boat frame) for given dimensions.
-
-def _half_breadth(dims: BoatDimensions, x):
-    """Half-breadth of the deck (m) at x: quadratic from the transom, full beam,
-    then a cubic taper to a point over the nose length (zero slope where it
-    starts, entry half-angle atan(width/2 / nose_length) at the tip)."""
-    x = np.asarray(x, dtype=float)
-    half, length, nose = 0.5 * dims.width, dims.length, dims.nose_length
-    x_taper = 0.5 * length - nose
-    x_full = min(0.0, x_taper)
-    s = np.clip((x_full - x) / (x_full + 0.5 * length), 0.0, 1.0)
-    aft = half * (1.0 - (1.0 - TRANSOM_FRACTION) * s**2)
-    t = np.clip((x - x_taper) / nose, 0.0, 1.0)
-    taper = t**3 - 2.0 * t**2 + 1.0  # Hermite: 1 → 0, slope 0 → −1
-    return np.where(x > x_taper, half * taper, aft)
-
-
-def _deck_height(dims: BoatDimensions, x):
-    """Height of the sheer (deck edge) above the keel bottom (m) at x: a
-    parabola, lowest at LOW_POINT_FRACTION × length, equal to board_height at
-    the bow tip."""
-    x = np.asarray(x, dtype=float)
-    x_low = LOW_POINT_FRACTION * dims.length
-    dip = SHEER_FRACTION * dims.board_height
-    c = dip / (0.5 * dims.length - x_low) ** 2
-    return dims.board_height - dip + c * (x - x_low) ** 2
-
-
-def _keel_height(dims: BoatDimensions, x):
-    """Height of the keel line above its lowest point (m): rocker toward the
-    stern, forefoot rising over the nose to the foot of the stem."""
-    x = np.asarray(x, dtype=float)
-    x_low = LOW_POINT_FRACTION * dims.length
-    s = np.clip((x_low - x) / (x_low + 0.5 * dims.length), 0.0, 1.0)
-    # The forefoot starts at the taper, or at the low point for a long nose,
-    # so that the keel touches y = 0 at least at x_low.
-    x_rise = max(0.5 * dims.length - dims.nose_length, x_low)
-    t = np.clip((x - x_rise) / (0.5 * dims.length - x_rise), 0.0, 1.0)
-    return np.maximum(STERN_RISE_FRACTION * dims.board_height * s**2,
-                      BOW_RISE_FRACTION * dims.board_height * t**3)
-
-
-def _fillet(dims: BoatDimensions) -> float:
-    """Width of the rounded edges (m), see :data:`FILLET_FRACTIONS`."""
-    fractions = FILLET_FRACTIONS
-    return min(fractions[0] * dims.length, fractions[1] * dims.width,
-               fractions[2] * dims.board_height)
-
-
-def _stations(dims: BoatDimensions) -> np.ndarray:
-    """x of the hull's sections, stern to bow tip, with extra sections one
-    fillet width from the transom and from the tip (the rounded edges)."""
-    length, nose = dims.length, dims.nose_length
-    fillet = _fillet(dims)
-    x0, x_taper = -0.5 * length, 0.5 * length - nose
-    aft = np.linspace(x0 + fillet, x_taper, _AFT_STATIONS)
-    # Sections crowd toward the tip, where the taper curves most.
-    tau = np.linspace(0.0, 1.0, _NOSE_STATIONS + 1)[1:-1]
-    nose_x = x_taper + nose * (1.0 - (1.0 - tau) ** 1.5)
-    tip = 0.5 * length
-    x_low = LOW_POINT_FRACTION * length  # the keel's lowest point is a section
-    xs = np.concatenate([[x0], aft, nose_x, [x_low],
-                         [tip - min(fillet, 0.25 * (tip - nose_x[-1])), tip]])
-    return np.unique(xs)
-
-
-def _build_hull(dims: BoatDimensions) -> trimesh.Trimesh:
-    """The watertight hull in the boat frame (see module docstring)."""
-    length, half_beam = dims.length, 0.5 * dims.width
-    fillet = _fillet(dims)
-    xs = _stations(dims)
-    b = _half_breadth(dims, xs)
-    b[-1] = 0.0
-    h = _deck_height(dims, xs)
-    k = _keel_height(dims, xs)
-    n_st, n_side = len(xs), _SIDE_POINTS
-    depth = h - k
-
-    # Ring of one section, starboard keel → sheer, deck, port sheer → keel:
-    # index 0 keel, 1..n_side starboard (n_side = sheer), n_side+1 and
-    # n_side+2 the deck's fillet points, then the port side back down.
-    ring = 2 * n_side + 3
-    verts = np.zeros((n_st, ring, 3))
-    eta_edge = np.minimum(fillet / depth, 0.5 / n_side)  # side fillet height / depth
-    girth = np.zeros((n_st, ring))  # signed arc length, for v
-    for i in range(n_st):
-        e = eta_edge[i]
-        eta = np.concatenate([[0.0], np.linspace(e, 1.0 - e, n_side - 1), [1.0]])
-        z = b[i] * (1.0 - (1.0 - eta) ** SECTION_EXPONENT)
-        y = k[i] + eta * depth[i]
-        inset = b[i] * max(1.0 - fillet / half_beam, 0.0)
-        star = np.stack([np.full_like(z, xs[i]), y, z], axis=1)           # keel..sheer
-        deck = np.array([[xs[i], h[i], inset], [xs[i], h[i], -inset]])
-        port = star[1:][::-1] * [1.0, 1.0, -1.0]                          # sheer..η_1
-        verts[i] = np.concatenate([star, deck, port])
-        arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(star[:, 1:], axis=0),
-                                                                axis=1))])
-        g = arc[-1]
-        deck_v = g * np.array([inset, -inset]) / b[i] if b[i] > 0 else np.zeros(2)
-        girth[i] = np.concatenate([arc, deck_v, -arc[1:][::-1]])
-
-    # Vertex ids: the tip section lies in the centre plane, so its port points
-    # and deck points are the starboard points (shared: a sharp stem).
-    ids = np.arange(n_st * ring).reshape(n_st, ring)
-    tip = ids[-1]
-    tip[n_side + 1:n_side + 3] = tip[n_side]
-    tip[n_side + 3:] = tip[1:n_side + 1][::-1]
-
-    # Per-face flag: the faces of a rounded edge (fillet faces do not set the
-    # vertex normals of the flat patches beside them).
-    faces, fillet_face = [], []
-
-    def quad(j, a, b_, c, d, is_fillet):
-        # Port quads take the mirror image of the starboard diagonal, so the
-        # mesh is symmetric and no triangle at the stem lies flat in z = 0.
-        tris = ((a, b_, d), (b_, c, d)) if j <= n_side + 1 else ((a, b_, c), (a, c, d))
-        for tri in tris:
-            if len(set(tri)) == 3:
-                faces.append(tri)
-                fillet_face.append(is_fillet)
-
-    # Fillet strips (rounded edges), by the ring index where they start: the
-    # keel (0 and ring−1), the sides' tops (n_side−1 and n_side+3) and the
-    # deck's edges (n_side and n_side+2).
-    fillet_j = {0, n_side - 1, n_side, n_side + 2, n_side + 3, ring - 1}
-    for i in range(n_st - 1):
-        strip_fillet = i == 0 or i == n_st - 2
-        for j in range(ring):
-            jn = (j + 1) % ring
-            # Winding: (i, j) → (i, j+1) → (i+1, j+1) gives outward normals
-            # for a ring ordered keel → starboard → deck → port (checked in tests).
-            quad(j, ids[i, j], ids[i + 1, j], ids[i + 1, jn], ids[i, jn],
-                 strip_fillet or j in fillet_j)
-
-    # Transom: an inset copy of the stern ring, then a fan to its centre.
-    stern = verts[0]
-    centre = stern.mean(axis=0)
-    radius = np.min(np.linalg.norm(stern[:, 1:] - centre[1:], axis=1))
-    shrink = max(1.0 - fillet / radius, 0.5)
-    inset_ring = centre + (stern - centre) * shrink
-    base = n_st * ring
-    inset_ids = base + np.arange(ring)
-    centre_id = base + ring
-    for j in range(ring):
-        jn = (j + 1) % ring
-        quad(j, ids[0, j], ids[0, jn], inset_ids[jn], inset_ids[j], True)
-        faces.append((inset_ids[j], inset_ids[jn], centre_id))
-        fillet_face.append(False)
-
-    all_verts = np.concatenate([verts.reshape(-1, 3), inset_ring, centre[None]])
-    u_all = (all_verts[:, 0] + 0.5 * length) / length
-    g_max = np.max(np.abs(girth))
-    v_side = 0.5 + 0.5 * girth.reshape(-1) / g_max
-    v_transom = np.concatenate([v_side[:ring], [0.5]])
-    uv = np.stack([u_all, np.concatenate([v_side, v_transom])], axis=1)
-    # The transom's interior gets u slightly below 0 (its distance from the
-    # edge): the texture continues over the stern edge instead of smearing.
-    uv[base:base + ring, 0] = -(1.0 - shrink) * radius / length
-    uv[centre_id, 0] = -radius / length
-
-    faces = np.asarray(faces, dtype=np.int64)
-    used = np.unique(faces)
-    remap = np.full(len(all_verts), -1, dtype=np.int64)
-    remap[used] = np.arange(len(used))
-    mesh_verts, mesh_faces, mesh_uv = all_verts[used], remap[faces], uv[used]
-    normals = _patch_normals(mesh_verts, mesh_faces, np.asarray(fillet_face))
-    return _make_mesh(mesh_verts, mesh_faces, normals, mesh_uv,
-                      {"uv_size_m": [float(length), float(2.0 * g_max)]})
-
-
-def _patch_normals(verts, faces, fillet_face) -> np.ndarray:
-    """Angle-weighted vertex normals that keep flat patches flat.
-
-    A vertex touching any non-fillet face averages only those; a vertex on a
-    crease (all its faces in a fillet strip) averages all of them. The
-    interpolated normal then turns only across the narrow fillet strips, which
-    shade as rounded edges, while the deck, the sides and the transom keep
-    their own normals. Angle weights make a crease normal bisect the patches
-    whatever the size of the fillet triangles.
-    """
-    corners = verts[faces]
-    cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-    unit = cross / np.linalg.norm(cross, axis=1, keepdims=True)
-    sums = {flag: np.zeros_like(verts) for flag in (False, True)}
-    for corner in range(3):
-        e1 = corners[:, (corner + 1) % 3] - corners[:, corner]
-        e2 = corners[:, (corner + 2) % 3] - corners[:, corner]
-        cos = np.einsum("ij,ij->i", e1, e2) / (np.linalg.norm(e1, axis=1)
-                                                * np.linalg.norm(e2, axis=1))
-        weighted = unit * np.arccos(np.clip(cos, -1.0, 1.0))[:, None]
-        for flag in (False, True):
-            chosen = fillet_face == flag
-            np.add.at(sums[flag], faces[chosen, corner], weighted[chosen])
-    flat = np.linalg.norm(sums[False], axis=1) > 0.0
-    normals = np.where(flat[:, None], sums[False], sums[False] + sums[True])
-    return normals / np.linalg.norm(normals, axis=1, keepdims=True)
-
-
-def _make_mesh(verts, faces, normals, uv, metadata) -> trimesh.Trimesh:
-    """A Trimesh kept exactly as built (no merging), with normals and UVs."""
-    mesh = trimesh.Trimesh(vertices=verts, faces=faces, vertex_normals=normals,
-                           visual=trimesh.visual.TextureVisuals(uv=uv), process=False,
-                           metadata=dict(metadata))
-    return mesh
-
+# Mast and sail
 
 def _box(corners_lo, corners_hi, uv_faces) -> tuple[np.ndarray, ...]:
     """A box as six separate quads (24 vertices: flat normals, per-face UVs).
@@ -436,10 +213,10 @@ def _box(corners_lo, corners_hi, uv_faces) -> tuple[np.ndarray, ...]:
 def _build_mast(dims: BoatDimensions) -> trimesh.Trimesh:
     """Square mast on the deck at x = −sail_width/2, top mast_height above the deck."""
     side, x_m = dims.mast_side, dims.mast_x
-    deck = float(_deck_height(dims, x_m))
+    deck = float(deck_height(dims, x_m))
     # The sheer slopes under the mast's foot: sink the foot a little into the
     # hull so no gap shows on its low side.
-    foot_depth = min(0.5 * side, 0.5 * (deck - float(_keel_height(dims, x_m))))
+    foot_depth = min(0.5 * side, 0.5 * (deck - float(keel_height(dims, x_m))))
     bottom, top = deck - foot_depth, deck + dims.mast_height
     lo = (x_m - side / 2, bottom, -side / 2)
     hi = (x_m + side / 2, top, side / 2)
@@ -452,7 +229,7 @@ def _build_mast(dims: BoatDimensions) -> trimesh.Trimesh:
         return np.stack([a, (p[:, 1] - bottom) / (top - bottom)], axis=1)
 
     verts, faces, normals, uvs = _box(lo, hi, uv)
-    return _make_mesh(verts, faces, normals, uvs,
+    return make_mesh(verts, faces, normals, uvs,
                       {"side_m": side, "foot_y_m": bottom, "deck_y_m": deck, "top_y_m": top,
                        "uv_size_m": [side, top - bottom]})
 
@@ -462,7 +239,7 @@ def _build_sail(dims: BoatDimensions, boom_angle_deg: float) -> trimesh.Trimesh:
     ``boom_angle_deg`` about the mast's axis (positive: its free end toward
     starboard, clockwise seen from above)."""
     x_m = dims.mast_x
-    top = float(_deck_height(dims, x_m)) + dims.mast_height
+    top = float(deck_height(dims, x_m)) + dims.mast_height
     lo = (x_m, top - dims.sail_height, -SAIL_THICKNESS / 2)
     hi = (x_m + dims.sail_width, top, SAIL_THICKNESS / 2)
 
@@ -483,7 +260,7 @@ def _build_sail(dims: BoatDimensions, boom_angle_deg: float) -> trimesh.Trimesh:
     pivot = np.array([x_m, 0.0, 0.0])
     verts = (verts - pivot) @ rot.T + pivot
     normals = normals @ rot.T
-    return _make_mesh(verts, faces, normals, uvs,
+    return make_mesh(verts, faces, normals, uvs,
                       {"boom_angle_deg": float(boom_angle_deg), "thickness_m": SAIL_THICKNESS,
                        "area_m2": dims.sail_width * dims.sail_height,
                        "uv_size_m": [dims.sail_width, dims.sail_height]})
@@ -509,7 +286,7 @@ def build_boat(dims: BoatDimensions, boom_angle_deg: float = 0.0) -> BoatMeshes:
         the dimensions and part-specific values.
     """
     boom = _check_number("boat.boom_angle", boom_angle_deg, -1e6, 1e6)
-    parts = {"hull": _build_hull(dims), "mast": _build_mast(dims), "sail": _build_sail(dims, boom)}
+    parts = {"hull": build_hull(dims), "mast": _build_mast(dims), "sail": _build_sail(dims, boom)}
     for name, mesh in parts.items():
         mesh.metadata.update({"name": name, "part": name, "frame": "boat",
                               "dimensions": asdict(dims), "uv": "[0, 1] per part"})
@@ -587,8 +364,8 @@ def buoyancy_draft(dims: BoatDimensions, mass_kg: float = DEFAULT_MASS_KG,
         raise ParameterError("boat.mass", mass_kg, "number")
     if not math.isfinite(float(mass_kg)):
         raise ParameterError("boat.mass", mass_kg, "finite_number")
-    hull = _build_hull(dims)
-    lowest_deck = float(np.min(_deck_height(dims, _stations(dims))))
+    hull = build_hull(dims)
+    lowest_deck = float(np.min(deck_height(dims, stations(dims))))
     most = rho * submerged_volume(hull, lowest_deck)
     if not 0.0 < float(mass_kg) <= most:
         raise ParameterError("boat.mass", mass_kg, "number_range", low=0.0,
@@ -636,7 +413,7 @@ def place_boat(meshes: BoatMeshes, position_xz=(0.0, 0.0), heading_deg: float = 
                                                           float(position_xz[1])],
                          "heading_deg": float(heading_deg), "draft_m": float(draft),
                          "rotation_deg": float(rotation_deg)})
-        placed[name] = _make_mesh(verts, mesh.faces, normals, mesh.visual.uv, metadata)
+        placed[name] = make_mesh(verts, mesh.faces, normals, mesh.visual.uv, metadata)
     return BoatMeshes(**placed)
 
 

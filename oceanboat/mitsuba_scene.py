@@ -262,14 +262,14 @@ def _boat_bsdfs(scene: Scene) -> dict[str, dict]:
 
 def mesh_buffers(mesh) -> dict[str, np.ndarray]:
     """Flat float32/uint32 buffers of a trimesh mesh, as ``mi.Mesh`` parameters want."""
-    uv = getattr(mesh.visual, "uv", None)
-    if uv is None:
-        uv = np.zeros((len(mesh.vertices), 2))
+    from oceanboat.boat import mitsuba_texcoords
+
     return {
         "vertex_positions": np.asarray(mesh.vertices, dtype=np.float32).ravel(),
         "faces": np.asarray(mesh.faces, dtype=np.uint32).ravel(),
         "vertex_normals": np.asarray(mesh.vertex_normals, dtype=np.float32).ravel(),
-        "vertex_texcoords": np.asarray(uv, dtype=np.float32).ravel(),
+        # Mitsuba's v = 0 is the image's top row, trimesh's its bottom row.
+        "vertex_texcoords": mitsuba_texcoords(mesh).ravel(),
     }
 
 

@@ -299,7 +299,8 @@ def octave_lattices(*, octaves: int, persistence: float, frequency: float, seed:
         lattice_offset = 128.0 * (1.0 + np.array([hash_noise(i, 1000 + seed),
                                                   hash_noise(2000 + seed, i)]))
         d = 0.0 if drift is None else float(drift[i])
-        # U = M·(p − drift) + L written for p' = p − origin: offset = L + M·(origin − drift).
+        # U = M·(p − drift) + L, written for p' = p − origin:
+        # offset = L + M·(origin − drift).
         offset = lattice_offset + matrix @ np.array([ox - d * c, oy - d * s])
         offset_int = np.floor(offset)
         result.append(OctaveLattice(matrix=matrix, offset_int=offset_int.astype(np.int64),

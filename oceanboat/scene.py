@@ -63,9 +63,9 @@ class RenderSettings:
 class Camera:
     """[camera]: a pinhole camera in the world frame (+x north, +y up, +z east)."""
 
-    position: tuple = param((-0.8, 2.2, 22.0), "vector", "camera position",
+    position: tuple = param((-1.05, 2.5, 30.0), "vector", "camera position",
                             unit="m", low=-1e6, high=1e6)
-    direction: tuple = param((0.035, -0.045, -1.0), "vector", "view direction (need not be unit)",
+    direction: tuple = param((0.035, 0.05, -1.0), "vector", "view direction (need not be unit)",
                              low=-1e6, high=1e6)
     target: tuple | None = param(None, "vector", "point to look at (overrides direction)",
                                  unit="m", low=-1e6, high=1e6, optional=True)
@@ -188,7 +188,7 @@ class Boat:
                            low=0.0, high=360.0)
     draft: float | None = param(None, "float", "depth of the keel below the water (absent: "
                                 "from buoyancy)", unit="m", low=0.0, high=30.0, optional=True)
-    mass: float = param(1200.0, "float", "mass of the boat, for its draft", unit="kg",
+    mass: float = param(650.0, "float", "mass of the boat, for its draft", unit="kg",
                         low=1.0, high=1e8)
     hull_color: tuple = param((0.75, 0.12, 0.08), "color", "hull colour (linear RGB)",
                               low=0.0, high=1.0)

@@ -125,7 +125,7 @@ def slope_variance(*, noise: str, octaves: int, persistence: float, frequency: f
 
 def amplitude_from_wind(wind_speed: float, *, noise: str, octaves: int, persistence: float,
                         frequency: float, smoothing: bool, stretch=(1.0, 1.0)) -> float:
-    """Bump amplitude a [m] whose normals have the Cox–Munk mean square slope at ``wind_speed``."""
+    """Bump amplitude a [m] whose normals have Cox–Munk's mean square slope at ``wind_speed``."""
     variance = slope_variance(noise=noise, octaves=octaves, persistence=persistence,
                               frequency=frequency, smoothing=smoothing, stretch=stretch)
     return math.sqrt(float(cox_munk_mss(wind_speed)) / variance)

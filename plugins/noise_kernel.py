@@ -33,7 +33,7 @@ def hash_integer(ix, iy):
 
 
 def hash_noise(ix, iy):
-    """The original's hash of integer lattice coordinates (``mi.Int32``) → ``mi.Float`` in [−1, 1]."""
+    """The original's hash of ``mi.Int32`` lattice coordinates → ``mi.Float`` in [−1, 1]."""
     return 1.0 - mi.Float(hash_integer(ix, iy)) * (1.0 / 1073741824.0)
 
 

@@ -115,7 +115,8 @@ class PerlinWater(mi.BSDF):
         mi.BSDF.__init__(self, props)
         self.noise = str(props.get("noise", "value"))
         if self.noise not in ("value", "gradient"):
-            raise ValueError(f"perlin_water: noise must be 'value' or 'gradient', not {self.noise!r}")
+            raise ValueError("perlin_water: noise must be 'value' or 'gradient', "
+                             f"not {self.noise!r}")
         self.octaves = int(props.get("octaves", 6))
         if not 1 <= self.octaves <= 16:
             raise ValueError(f"perlin_water: octaves must be 1..16, not {self.octaves}")

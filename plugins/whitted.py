@@ -47,7 +47,8 @@ At each hit, with N the bumped shading normal (read from the BSDF's
 ``normal`` attribute), V the direction to the eye, L_j the direction to
 light j and R_j the mirror of L_j about N (Whitted 1980, SPEC §8):
 
-    I = ka·I_a·C + Σ_j S_j·I_j·(kd·C·max(0, N·L_j) + ks·max(0, R_j·V)^p) + kr·I_r + kt·I_t
+    I = ka·I_a·C + Σ_j S_j·I_j·(kd·C·max(0, N·L_j) + ks·max(0, R_j·V)^p)
+        + kr·I_r + kt·I_t
 
 The lights are the scene's emitters except the environment (the sky enters
 through the ambient term and through escaped rays); each is sampled once per
@@ -193,7 +194,8 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         count = mi.UInt32(0)
         while dr.hint(loop, max_iterations=self.max_blockers + 1, label="whitted_shadow"):
             hit = scene.ray_intersect(ray, mi.RayFlags.All, False, loop)
-            rays += dr.select(loop, 1.0, 0.0)
+            if self.count_rays:
+                rays += dr.select(loop, 1.0, 0.0)
             valid = loop & hit.is_valid()
             kt = dr.dispatch(dr.select(valid, hit.bsdf(), mi.BSDFPtr(None)), _fetch_kt, hit,
                              valid)
@@ -237,7 +239,8 @@ class WhittedIntegrator(mi.SamplingIntegrator):
 
         while dr.hint(active, max_iterations=2 * (max_depth + 1), label="whitted"):
             si = scene.ray_intersect(ray, mi.RayFlags.All, False, active)
-            rays += dr.select(active, 1.0, 0.0)
+            if self.count_rays:
+                rays += dr.select(active, 1.0, 0.0)
             hit = active & si.is_valid()
             escaped = active & ~si.is_valid()
             show = mi.Bool(True) if not self.hide_emitters else ~primary
@@ -274,7 +277,8 @@ class WhittedIntegrator(mi.SamplingIntegrator):
                 cos_l = dr.dot(nf, ds.d)
                 lit = glossy & (ds.pdf > 0) & (cos_l > 0) & (dr.max(w_light) > 0)
                 s, n_rays = self._transmittance(scene, si, ds.p, lit)
-                rays += n_rays
+                if self.count_rays:
+                    rays += n_rays
                 r_l = 2.0 * cos_l * nf - ds.d
                 cos_rv = dr.dot(r_l, v)
                 # select: 0^0 would be NaN in Dr.Jit's exp2/log2 power

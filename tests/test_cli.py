@@ -136,7 +136,8 @@ def test_boat_export(tmp_path, capsys, suffix):
     loaded = trimesh.load(output, force="mesh")
     assert loaded.extents[0] == pytest.approx(7.5, rel=1e-4)
     if suffix != ".ply":  # OBJ and GLB keep the parts apart: the hull alone is checked
-        hull = trimesh.load(output, force="scene").geometry["hull"]
+        hull = trimesh.load(output, force="scene", split_objects=True,
+                            group_material=False).geometry["hull"]
         assert hull.is_watertight and hull.extents[0] == pytest.approx(7.5, rel=1e-4)
 
 

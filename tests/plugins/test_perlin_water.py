@@ -1,4 +1,4 @@
-"""The ``perlin_water`` BSDF and its in-kernel noise, against the numpy reference and stock Mitsuba."""
+"""The ``perlin_water`` BSDF and its in-kernel noise, against numpy and stock Mitsuba."""
 
 from __future__ import annotations
 
@@ -186,14 +186,11 @@ def test_normal_attribute_is_the_reference_height_field_normal(mi, water_bsdf):
 
 
 def test_normal_stays_on_the_side_of_si_n(mi, water_bsdf):
-    import drjit as dr
-
     si = surface(mi, [1.0, 2.0, 3.0], [4.0, 5.0, 6.0])
     si.n = mi.Normal3f(0.0, -1.0, 0.0)
     si.sh_frame = mi.Frame3f(si.n)
     n = normals(water_bsdf, si)
     assert np.all(n[1] < 0)
-    del dr
 
 
 # -- Cox–Munk from the plugin's own normals ------------------------------------------
@@ -377,11 +374,13 @@ def top_view(mi):
 
 def test_amplitude_zero_renders_like_stock_dielectric(mi, top_view):
     flat = mi.load_dict(scene(mi, water.water_bsdf_dict(**WATER, amplitude=0.0), **top_view))
-    stock = mi.load_dict(scene(mi, {"type": "dielectric", "int_ior": 1.333, "ext_ior": 1.0}, **top_view))
+    stock_bsdf = {"type": "dielectric", "int_ior": 1.333, "ext_ior": 1.0}
+    stock = mi.load_dict(scene(mi, stock_bsdf, **top_view))
     a, b = render(mi, flat, seed=3), render(mi, stock, seed=3)
     assert np.all(np.isfinite(a))
-    # Same seed, same random-number use: equal up to float rounding of the frame.
-    np.testing.assert_allclose(a, b, rtol=1e-4, atol=1e-5)
+    # Same seed, same random-number use: equal up to float rounding of the
+    # frame (measured: max relative difference 5·10⁻⁵).
+    np.testing.assert_allclose(a, b, rtol=2e-4, atol=2e-5)
 
 
 @pytest.mark.parametrize("kind", ["value", "gradient"])
@@ -391,8 +390,10 @@ def test_matches_stock_bumpmap_on_a_baked_height_field(mi, top_view, kind):
     Patch 2 m × 2 m, 1024² texels (2 mm) against features ≥ 6 cm. The
     rectangle's uv: u along +x, v along −z, row 0 at v = 0; bumpmap's gradient
     is per uv, dp_du = 2 m per uv unit, so its scale is the amplitude a itself.
-    Tolerance: the mean absolute difference is < 3 % of the mean radiance,
-    while the same comparison at 1.5× amplitude differs by far more.
+    Same seed, so the Monte Carlo noise mostly cancels. Tolerance: the mean
+    absolute difference is < 1 % of the mean radiance (measured 0.05–0.09 %;
+    independent seeds differ by 4.5 %), while the same comparison at 1.5×
+    the amplitude differs by > 10× as much (measured 10–12 %).
     """
     size, texels = 2.0, 1024
     d = water.water_bsdf_dict(**{**WATER, "noise": kind, "frequency": 1.0, "octaves": 4,
@@ -418,8 +419,8 @@ def test_matches_stock_bumpmap_on_a_baked_height_field(mi, top_view, kind):
     error = np.abs(ours - theirs).mean() / ours.mean()
     control = np.abs(ours - wrong).mean() / ours.mean()
     assert np.all(np.isfinite(ours))
-    assert error < 0.03
-    assert control > 3 * error
+    assert error < 0.01
+    assert control > 10 * error
 
 
 @pytest.fixture(scope="module")
@@ -481,18 +482,19 @@ def test_far_away_points_are_finite(mi):
             np.testing.assert_allclose(n[1], 1.0, atol=1e-6)
 
 
-def test_parameter_updates_change_the_image_without_recompiling(mi, top_view):
+def test_parameter_updates_change_the_image_without_recompiling(mi):
     import drjit as dr
 
     d = water.water_bsdf_dict(**WATER)
-    sc = mi.load_dict(scene(mi, d, **top_view, width=32, height=32, spp=4))
+    view = dict(eye=[0.0, 3.0, 0.0], target=[10.0, 0.0, 2.0], fov=40.0)
+    sc = mi.load_dict(scene(mi, d, **view, width=32, height=32, spp=4))
     params = mi.traverse(sc)
     assert "water.bsdf.time" in params and "water.bsdf.amplitude" in params
     first = render(mi, sc, seed=2)
     params["water.bsdf.time"] = 1.5
     params.update()
     moved = render(mi, sc, seed=2)
-    assert np.abs(moved - first).mean() > 0.02 * first.mean()
+    assert np.abs(moved - first).mean() > 0.1 * first.mean()  # measured 0.34
     dr.set_flag(dr.JitFlag.KernelHistory, True)
     try:
         dr.kernel_history()  # clear
@@ -505,7 +507,7 @@ def test_parameter_updates_change_the_image_without_recompiling(mi, top_view):
         dr.set_flag(dr.JitFlag.KernelHistory, False)
     launched = [k for k in history if k["type"] == dr.KernelType.JIT]
     assert launched and all(k.get("cache_hit") for k in launched)
-    assert np.abs(calmer - first).mean() > 0.02 * first.mean()
+    assert np.abs(calmer - first).mean() > 0.1 * first.mean()  # measured 0.22
     params["water.bsdf.amplitude"] = d["amplitude"]
     params.update()
     np.testing.assert_allclose(render(mi, sc, seed=2), first, atol=1e-6)

@@ -11,7 +11,8 @@ import math
 import numpy as np
 import pytest
 
-#: The sun of the tests: a sphere of radius R at distance D, radiance giving E = 1 at normal incidence.
+#: The sun of the tests: a sphere of radius R at distance D whose radiance gives
+#: E = 1 at normal incidence.
 SUN_DISTANCE = 1000.0
 SUN_RADIUS = 10.0
 SUN_RADIANCE = 1.0 / (math.pi * (SUN_RADIUS / SUN_DISTANCE) ** 2)
@@ -124,8 +125,9 @@ def test_ambient_is_a_scene_parameter(mi):
     scene = mi.load_dict({"type": "scene", "integrator": {"type": "whitted", "ambient": 0.1},
                           "sensor": _sensor(mi, (0, 1, 0), (0, 0, 0), up=(1, 0, 0), width=2,
                                             height=2, spp=1, ortho_scale=0.5),
-                          "ground": _plane(mi, bsdf={"type": "whitted_material", "ka": 1.0,
-                                                     "color": {"type": "rgb", "value": [1, 1, 1]}})})
+                          "ground": _plane(mi, bsdf={
+                              "type": "whitted_material", "ka": 1.0,
+                              "color": {"type": "rgb", "value": [1, 1, 1]}})})
     params = mi.traverse(scene)
     params["integrator.ambient.value"] = mi.Color3f(0.5, 0.25, 0.125)
     params.update()
@@ -136,12 +138,14 @@ def test_ambient_is_a_scene_parameter(mi):
 
 def test_shadow_ray_scales_by_kt_of_each_blocker(mi):
     """Strips under no sheet, one sheet (kt 0.5), two sheets (0.5·0.6) and an opaque one."""
-    sheet = lambda kt: {"type": "whitted_material", "kd": 0.0 if kt else 0.5, "ks": 0.0,  # noqa: E731
-                        "kt": kt}
-    strip = lambda x0, x1, y, kt: {  # noqa: E731
-        "type": "rectangle", "bsdf": sheet(kt),
-        "to_world": _t(mi).translate([(x0 + x1) / 2, y, 0]).rotate([1, 0, 0], -90)
-        .scale([(x1 - x0) / 2, 5, 1])}
+    def sheet(kt):
+        return {"type": "whitted_material", "kd": 0.0 if kt else 0.5, "ks": 0.0, "kt": kt}
+
+    def strip(x0, x1, y, kt):
+        return {"type": "rectangle", "bsdf": sheet(kt),
+                "to_world": _t(mi).translate([(x0 + x1) / 2, y, 0]).rotate([1, 0, 0], -90)
+                .scale([(x1 - x0) / 2, 5, 1])}
+
     scene = mi.load_dict({
         "type": "scene", "integrator": _whitted(),
         "sensor": _sensor(mi, (0, 0.5, 0), (0, 0, 0), up=(0, 0, 1), width=60, height=4,
@@ -225,8 +229,8 @@ def test_b_dielectric_plane_under_a_constant_sky(mi, angle):
     expected = sky * (_fresnel(math.cos(a), eta) + (1 - _fresnel(math.cos(a), eta)) / eta ** 2)
     base = {
         "type": "scene",
-        "sensor": _sensor(mi, (-5 * math.sin(a), 5 * math.cos(a), 0), (0, 0, 0), width=32, height=32,
-                          spp=16, ortho_scale=0.2),
+        "sensor": _sensor(mi, (-5 * math.sin(a), 5 * math.cos(a), 0), (0, 0, 0), width=32,
+                          height=32, spp=16, ortho_scale=0.2),
         "sky": {"type": "constant", "radiance": {"type": "rgb", "value": sky.tolist()}},
     }
     whitted = _render(mi, mi.load_dict({
@@ -430,3 +434,46 @@ def test_textures_show_in_the_render(mi, name):
     image = _render(mi, scene)[..., :3] * math.pi  # white Lambert under E = 1 → 1
     np.testing.assert_allclose(image.mean(axis=(0, 1)), linear.mean(axis=(0, 1)), rtol=0.03)
     assert image.mean(axis=2).std() > 0.5 * linear.mean(axis=2).std()  # the pattern shows
+
+
+# -- the water BSDF's attributes ------------------------------------------------------------
+
+def test_whitted_reads_perlin_water_attributes(mi):
+    """Flat ``perlin_water`` (amplitude 0): its fresnel and ior attributes give test (b)'s value."""
+    eta, sky, a = 1.333, np.array([0.2, 0.4, 0.8]), math.radians(60.0)
+    scene = mi.load_dict({
+        "type": "scene", "integrator": _whitted(),
+        "sensor": _sensor(mi, (-5 * math.sin(a), 5 * math.cos(a), 0), (0, 0, 0), width=8,
+                          height=8, spp=4, ortho_scale=0.2),
+        "sky": {"type": "constant", "radiance": {"type": "rgb", "value": sky.tolist()}},
+        "water": _plane(mi, bsdf={"type": "perlin_water", "amplitude": 0.0, "int_ior": eta}),
+    })
+    f = _fresnel(math.cos(a), eta)
+    expected = sky * (f + (1 - f) / eta ** 2)
+    np.testing.assert_allclose(_render(mi, scene)[..., :3],
+                               np.broadcast_to(expected, (8, 8, 3)), rtol=1e-5)
+
+
+def test_bumped_perlin_water_matches_path_and_shows_in_the_normal_aov(mi):
+    """Bumped water under a two-colour sky: whitted (consistent) vs path, image means.
+
+    Both use the perturbed normal and drop children that change side of the
+    surface (the stock bumpmap rule); path picks one branch per sample, so the
+    tolerance is its Monte Carlo error at 64 spp over the image: 1 %.
+    """
+    sky = {"type": "envmap", "bitmap": mi.Bitmap(np.concatenate(
+        [np.full((8, 16, 3), [0.3, 0.5, 0.9], np.float32),
+         np.full((8, 16, 3), [0.02, 0.05, 0.04], np.float32)]))}
+    scene = mi.load_dict({
+        "type": "scene",
+        "sensor": _sensor(mi, (0, 2, 0), (5, 0, 1), width=32, height=24, spp=64),
+        "sky": sky,
+        "water": _plane(mi, bsdf={"type": "perlin_water", "amplitude": 0.3, "frequency": 1.0}),
+    })
+    whitted = _render(mi, scene, integrator=mi.load_dict(_whitted(aovs=True)))
+    path = _render(mi, scene, integrator=mi.load_dict({"type": "path", "max_depth": 8}))
+    np.testing.assert_allclose(whitted[..., :3].mean(axis=(0, 1)), path.mean(axis=(0, 1)),
+                               rtol=1e-2)
+    normal = whitted[..., 4:7]  # the pixel average of 64 unit normals
+    assert np.all(np.linalg.norm(normal, axis=2) <= 1.0 + 1e-4)
+    assert normal[..., 1].min() > 0.1 and normal[..., 0].std() > 0.02  # tilted, not flat

@@ -87,7 +87,8 @@ def test_chi2_rejects_a_wrong_pdf(mi):
 
 def test_eval_lambert_and_phong_closed_form(mi):
     kd, ks, p = 0.4, 0.5, 12.0
-    bsdf = _bsdf(mi, kd=kd, ks=ks, phong_exponent=p, color={"type": "rgb", "value": [0.8, 0.5, 0.2]})
+    bsdf = _bsdf(mi, kd=kd, ks=ks, phong_exponent=p,
+                 color={"type": "rgb", "value": [0.8, 0.5, 0.2]})
     wi = _unit((0.3, 0.0, 0.8))
     wo = _unit((-0.5, 0.2, 0.6))
     value = np.array(bsdf.eval(mi.BSDFContext(), _si(mi, wi), mi.Vector3f(wo))).ravel()
@@ -97,8 +98,8 @@ def test_eval_lambert_and_phong_closed_form(mi):
                 + ks * (p + 2) / (2 * math.pi) * cos_a ** p) * wo[2]
     np.testing.assert_allclose(value, expected, rtol=2e-5)
     # opposite hemispheres: no transmission through the smooth lobes
-    assert np.all(np.array(bsdf.eval(mi.BSDFContext(), _si(mi, wi),
-                                     mi.Vector3f(*(float(c) for c in (wo[0], wo[1], -wo[2]))))) == 0)
+    below = mi.Vector3f(*(float(c) for c in (wo[0], wo[1], -wo[2])))
+    assert np.all(np.array(bsdf.eval(mi.BSDFContext(), _si(mi, wi), below)) == 0)
 
 
 # -- delta lobes, checked against mi.reflect / mi.refract / mi.fresnel -----------------
@@ -112,8 +113,8 @@ def test_delta_reflection(mi):
     bsdf = _bsdf(mi, kd=0.0, ks=0.0, kr=0.7)
     wi = _unit((0.4, -0.3, 0.7))
     bs, weight = _sample(mi, bsdf, wi, 0.5)
-    np.testing.assert_allclose(np.array(bs.wo).ravel(), np.array(mi.reflect(mi.Vector3f(wi))).ravel(),
-                               atol=1e-6)
+    expected = np.array(mi.reflect(mi.Vector3f(wi))).ravel()
+    np.testing.assert_allclose(np.array(bs.wo).ravel(), expected, atol=1e-6)
     np.testing.assert_allclose(weight, 0.7, rtol=1e-6)
     assert mi.has_flag(bs.sampled_type, mi.BSDFFlags.DeltaReflection)[0]
 
@@ -132,7 +133,8 @@ def test_fresnel_mode_matches_mi_fresnel(mi, cos_i):
     bsdf = _bsdf(mi, kd=0.0, ks=0.0, fresnel=True, ior=ior)
     sin_i = math.sqrt(1 - cos_i ** 2)
     wi = np.array([sin_i, 0.0, cos_i])
-    f, cos_t, _, eta_ti = (np.array(x).ravel()[0] for x in mi.fresnel(mi.Float(cos_i), mi.Float(ior)))
+    f, cos_t, _, eta_ti = (np.array(x).ravel()[0]
+                           for x in mi.fresnel(mi.Float(cos_i), mi.Float(ior)))
     # u1 below F picks reflection, above it transmission
     bs_r, w_r = _sample(mi, bsdf, wi, f * 0.5)
     np.testing.assert_allclose(np.array(bs_r.wo).ravel(), [-wi[0], 0.0, wi[2]], atol=1e-6)
@@ -341,10 +343,11 @@ def test_texture_repeat_tiles(mi, tmp_path):
     assert _texture_value(mi, twice, (0.3, 0.5))[0] < 0.1  # 0.6 in the first tile's right half
 
 
-@pytest.mark.parametrize(("content", "suffix", "key"), [(b"not an image", ".png", "texture_unreadable"),
-                                                        (b"BMgarbage", ".bmp", "texture_unreadable"),
-                                                        (b"x", ".gif", "file_extension"),
-                                                        (None, ".png", "file_exists")])
+@pytest.mark.parametrize(("content", "suffix", "key"), [
+    (b"not an image", ".png", "texture_unreadable"),
+    (b"BMgarbage", ".bmp", "texture_unreadable"),
+    (b"x", ".gif", "file_extension"),
+    (None, ".png", "file_exists")])
 def test_bad_texture_files_name_the_parameter(tmp_path, content, suffix, key):
     path = tmp_path / f"texture{suffix}"
     if content is not None:
