@@ -11,10 +11,16 @@ measures, in one run, at one size and spp:
 * **frames 2..N** of :func:`oceanboat.animate.animate` on the same scene
   (into a temporary folder): the median of their whole cost (scene update +
   render + atomic PNG write) and of each part;
-* **kernels**: with Dr.Jit's kernel history on, the kernels launched during
-  frames 2..N whose hash the warm render did not already compile. Zero means
-  every frame reused the compiled kernels (a parameter baked in as a literal
-  would give new kernels each frame).
+* **kernels**: with Dr.Jit's kernel history on, the render kernels (the
+  integrator's megakernel, ≥ 1000 IR operations) launched during the
+  animation: how many distinct ones and how many had to be compiled (found
+  neither in memory nor in the disk cache). One distinct render kernel for
+  N launches means every frame reused it; a parameter baked into the kernel
+  as a literal would give a new one every frame. (The animation's own
+  renderer may get a render kernel of another hash than the warm renderer's
+  once — Dr.Jit numbers the plugin instances of each loaded scene — and with
+  the sun moving, the first update of the environment map changes the render
+  kernel once; both are one-off.)
 
 Target: median(frames 2..N) / warm single render ≤ 1.2. Cases: the sun fixed
 (default) and, with ``--sun-moves``, the sun moving with the clock (a new
@@ -51,9 +57,18 @@ def _scene(args, sun_moves: bool):
     return apply_overrides(default_scene(), overrides)
 
 
-def _history_hashes(dr) -> list[tuple[str, bool]]:
-    """(hash, compiled here) of the kernels launched since the last call."""
-    return [(k["hash"], not (k["cache_hit"] or k["cache_disk"]))
+#: Kernels with at least this many IR operations are render kernels (the
+#: megakernel of the integrator has thousands; parameter updates have ~10-20).
+RENDER_KERNEL_OPS = 1000
+
+
+def _history(dr) -> list[tuple[str, bool, bool]]:
+    """(hash, compiled here, render kernel) of the kernels launched since the last call.
+
+    "Compiled here" means found neither in memory nor in the on-disk cache.
+    """
+    return [(k["hash"], not (k["cache_hit"] or k["cache_disk"]),
+             k.get("operation_count", 0) >= RENDER_KERNEL_OPS)
             for k in dr.kernel_history() if "hash" in k]
 
 
@@ -83,17 +98,18 @@ def run_case(args, sun_moves: bool) -> dict:
     renderer.render()
     cold_s = time.perf_counter() - t
     warm = _time_renders(renderer, args.repeats)
-    known = {h for h, _ in _history_hashes(dr)}
+    known = {h for h, _, _ in _history(dr)}
 
     with tempfile.TemporaryDirectory(prefix="bench_animation_") as folder:
         result = animate(scene, folder, progress=False)
-    history = _history_hashes(dr)
+    history = _history(dr)
     # Timed again after the animation, so a change of the machine's load
     # during the run (it is shared) weighs on both sides alike.
     warm += _time_renders(renderer, args.repeats)
     del renderer
     later = result.timings[1:]  # frames 2..N (index 1..N-1)
-    new_kernels = sorted({h for h, _ in history if h not in known})
+    new_kernels = sorted({h for h, _, _ in history if h not in known})
+    render_kernels = [(h, c) for h, c, big in history if big]
     warm_s = statistics.median(warm)
     frame_s = statistics.median(t.total_s for t in later)
     return {
@@ -110,8 +126,11 @@ def run_case(args, sun_moves: bool) -> dict:
         "ratio": frame_s / warm_s,
         "render_only_ratio": statistics.median(t.render_s for t in later) / warm_s,
         "kernels_launched": len(history),
-        "kernels_compiled_in_animation": sum(1 for _, c in history if c),
+        "kernels_compiled_in_animation": sum(1 for _, c, _ in history if c),
         "new_kernel_hashes": len(new_kernels),
+        "render_kernel_launches": len(render_kernels),
+        "render_kernel_hashes": len({h for h, _ in render_kernels}),
+        "render_kernels_compiled": sum(1 for _, c in render_kernels if c),
         "frames_detail": [{"index": t.index, "update_s": t.update_s, "render_s": t.render_s,
                            "write_s": t.write_s} for t in result.timings],
     }
@@ -147,13 +166,15 @@ def main(argv: list[str] | None = None) -> int:
               "python": platform.python_version(), "cases": cases}
 
     header = (f"{'case':<10} {'size':>9} {'spp':>4} {'warm 1 frame':>12} {'frames 2..N':>11} "
-              f"{'update':>7} {'render':>7} {'write':>6} {'ratio':>6} {'new kernels':>11}")
+              f"{'update':>7} {'render':>7} {'write':>6} {'ratio':>6} {'render kernels':>14}")
     print(header)
     for c in cases:
         print(f"{c['case']:<10} {c['width']:>4}x{c['height']:<4} {c['spp']:>4} "
               f"{c['warm_render_s']:>11.3f}s {c['median_frame_s']:>10.3f}s "
               f"{c['median_update_s']:>6.3f}s {c['median_render_s']:>6.3f}s "
-              f"{c['median_write_s']:>5.3f}s {c['ratio']:>6.2f} {c['new_kernel_hashes']:>11}")
+              f"{c['median_write_s']:>5.3f}s {c['ratio']:>6.2f} "
+              f"{c['render_kernel_hashes']:>3} of {c['render_kernel_launches']:>3} new"
+              f"{c['render_kernels_compiled']:>2}")
     print(f"target: ratio <= {TARGET_RATIO} (median of frames 2..N / warm single render)")
     text = json.dumps(report, indent=1)
     if args.out:

@@ -389,7 +389,6 @@ def write_video(frame_paths, path, fps: float) -> Path:
     """
     from PIL import Image
 
-    from oceanboat.errors import OceanboatError
     from oceanboat.outputs import atomic_write
 
     frame_paths = [Path(p) for p in frame_paths]
@@ -494,8 +493,6 @@ def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool 
     """
     import time
 
-    from oceanboat.errors import OceanboatError
-
     if isinstance(scene, Mapping):
         from oceanboat.scene import scene_from_dict
 
@@ -566,6 +563,8 @@ def animate_cli(args, scene_factory, lang: str) -> AnimationResult:
     lang
         Language of the messages.
     """
+    import sys
+
     from oceanboat.i18n import translate
     from oceanboat.scene import parse_override
 
@@ -583,7 +582,5 @@ def animate_cli(args, scene_factory, lang: str) -> AnimationResult:
                        kept=len(result.kept), path=str(result.out_dir))]
     if result.video is not None:
         lines.append(translate("saved", lang, path=str(result.video)))
-    import sys
-
     sys.stdout.write("\n".join(lines) + "\n")
     return result

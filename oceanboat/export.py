@@ -205,6 +205,23 @@ def _square_ring(cx: float, cz: float, inner: float, outer: float):
     return vertices, _face_up(vertices, np.array(faces))
 
 
+def _far_field(cx: float, cz: float, inner: float, outer: float):
+    """Nested square annuli, each twice the size of the previous, from ``inner`` to ``outer``.
+
+    One annulus from tens of metres to 10⁶ m would be made of slivers whose
+    float32 ray intersection is wrong by tens of metres (measured: rays hit
+    the hole); annuli of ratio 2 keep every triangle well shaped.
+    """
+    vertices, faces, r = [], [], inner
+    while r < outer:
+        nxt = min(2.0 * r, outer)
+        v, f = _square_ring(cx, cz, r, nxt)
+        faces.append(f + sum(len(x) for x in vertices))
+        vertices.append(v)
+        r = nxt
+    return np.vstack(vertices), np.vstack(faces)
+
+
 def _face_up(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Reorder triangles so that their geometric normals point to +y (up)."""
     a, b, c = (vertices[faces[:, k]] for k in range(3))
@@ -378,7 +395,7 @@ def _water_xml(root, mi, scene: Scene, out: Path) -> None:
         _dielectric(bump, scene.water.ior)
         inner = outer
     half = max(ms.WATER_MIN_HALF_SIZE, ms.WATER_SIZE_PER_HEIGHT * abs(cy))
-    vertices, faces = _square_ring(cx, cz, inner, half)
+    vertices, faces = _far_field(cx, cz, inner, half)
     _write_ply(out / "meshes/water_far.ply", vertices, faces)
     shape = _el(root, "shape", type="ply", id="water_far")
     _el(shape, "string", name="filename", value="meshes/water_far.ply")

@@ -142,9 +142,9 @@ class Water:
     frequency: float = param(0.35, "float", "frequency of the first octave",
                              unit="1/m", low=1e-4, high=100.0)
     smoothing: bool = param(True, "bool", "smooth the hash noise over its neighbours")
-    amplitude: float | None = param(None, "float", "bump amplitude A (absent: from the wind, "
-                                    "calibrated to Cox-Munk)", low=0.0, high=100.0,
-                                    optional=True)
+    amplitude: float | None = param(None, "float", "bump amplitude: height scale of the noise "
+                                    "surface (absent: from the wind, calibrated to Cox-Munk)",
+                                    unit="m", low=0.0, high=100.0, optional=True)
     time: float = param(0.0, "float", "time of the water pattern", unit="s",
                         low=0.0, high=1e7)
 

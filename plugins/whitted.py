@@ -22,8 +22,10 @@ Whitted ray tracer (:monosp:`whitted`)
  * - consistent
    - |bool|
    - Physically consistent mode: no ambient term, Lambert kd·C/π, normalised
-     Phong ks·(p+2)/(2π)·cos^p·cos θ_L. The image then equals Mitsuba's
-     ``path`` on scenes without diffuse interreflection. (Default: false)
+     Phong ks·(p+2)/(2π)·cos^p·cos θ_L, and children that change side of the
+     geometric surface under a bumped normal are dropped (as stock ``bumpmap``
+     does). The image then equals Mitsuba's ``path`` on scenes without
+     diffuse interreflection. (Default: false)
  * - max_blockers
    - |int|
    - Number of transparent surfaces a shadow ray may pass through before it
@@ -56,7 +58,8 @@ hit with ``emitter.sample_direction``, so an area sun gives soft shadows like
 ``path``. I_j is that sample's irradiance estimate divided by π (the radiance
 a white Lambert surface facing the light would have), so kd = 1 looks the same
 in both modes. S_j multiplies the ``kt`` of every blocker along the shadow ray
-(an opaque one gives 0). kr and kt are the BSDF's attributes, or, where its
+(an opaque one gives 0); surfaces with kd = ks = 0 (mirrors, water) trace
+no shadow rays. kr and kt are the BSDF's attributes, or, where its
 ``fresnel`` attribute is 1, (1 − kd − ks)·F and (1 − kd − ks)·(1 − F) from the
 exact dielectric Fresnel term for its ``ior`` (water); under total internal
 reflection the transmitted energy goes to reflection. Transmitted radiance is

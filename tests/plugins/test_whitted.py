@@ -82,6 +82,24 @@ def test_sky_pixel_is_the_sky_colour(mi):
     np.testing.assert_array_equal(pixel[0, 0, :3], np.float32(sky))
 
 
+def test_hide_emitters_hides_the_sky_from_camera_rays_only(mi):
+    sky = [0.2, 0.3, 0.4]
+    base = {"type": "scene",
+            "sensor": _sensor(mi, (0, 1, 0), (0, 0, 0), up=(1, 0, 0), width=2, height=2, spp=1,
+                              ortho_scale=0.5),
+            "sky": {"type": "constant", "radiance": {"type": "rgb", "value": sky}},
+            "mirror": _plane(mi, y=-1.0, bsdf={"type": "whitted_material", "kd": 0.0,
+                                               "ks": 0.0, "kr": 1.0})}
+    hidden = _render(mi, mi.load_dict({**base, "integrator": {"type": "whitted",
+                                                               "hide_emitters": True}}))
+    np.testing.assert_allclose(hidden[..., :3], np.broadcast_to(sky, (2, 2, 3)), rtol=1e-6)
+    base["sensor"] = _sensor(mi, (0, 1, 0), (0, 2, 0), up=(1, 0, 0), width=2, height=2, spp=1,
+                             ortho_scale=0.5)
+    sky_only = _render(mi, mi.load_dict({**base, "integrator": {"type": "whitted",
+                                                                 "hide_emitters": True}}))
+    assert np.all(sky_only[..., :3] == 0)
+
+
 @pytest.mark.parametrize("consistent", [True, False])
 @pytest.mark.parametrize("elevation", [90.0, 35.0])
 def test_sunlit_lambert_plane(mi, consistent, elevation):
@@ -107,6 +125,8 @@ def test_ambient_term_in_classic_mode_only(mi):
     ka, ia, color = 0.4, np.array([0.2, 0.3, 0.5]), np.array([0.5, 0.8, 1.0])
     base = {
         "type": "scene",
+        # the environment is not a light of the direct term: the ambient term stands for it
+        "sky": {"type": "constant", "radiance": {"type": "rgb", "value": [1, 1, 1]}},
         "sensor": _sensor(mi, (0, 1, 0), (0, 0, 0), up=(1, 0, 0), width=4, height=4, spp=1,
                           ortho_scale=0.5),
         "ground": _plane(mi, bsdf={"type": "whitted_material", "ka": ka, "kd": 0.5, "ks": 0.0,
