@@ -166,16 +166,17 @@ def main(argv: list[str] | None = None) -> int:
               "python": platform.python_version(), "cases": cases}
 
     header = (f"{'case':<10} {'size':>9} {'spp':>4} {'warm 1 frame':>12} {'frames 2..N':>11} "
-              f"{'update':>7} {'render':>7} {'write':>6} {'ratio':>6} {'render kernels':>14}")
+              f"{'update':>7} {'render':>7} {'write':>6} {'ratio':>6} {'kernels d/l/c':>13}")
     print(header)
     for c in cases:
         print(f"{c['case']:<10} {c['width']:>4}x{c['height']:<4} {c['spp']:>4} "
               f"{c['warm_render_s']:>11.3f}s {c['median_frame_s']:>10.3f}s "
               f"{c['median_update_s']:>6.3f}s {c['median_render_s']:>6.3f}s "
               f"{c['median_write_s']:>5.3f}s {c['ratio']:>6.2f} "
-              f"{c['render_kernel_hashes']:>3} of {c['render_kernel_launches']:>3} new"
-              f"{c['render_kernels_compiled']:>2}")
-    print(f"target: ratio <= {TARGET_RATIO} (median of frames 2..N / warm single render)")
+              f"{c['render_kernel_hashes']:>5}/{c['render_kernel_launches']}/"
+              f"{c['render_kernels_compiled']}")
+    print(f"target: ratio <= {TARGET_RATIO} (median of frames 2..N / warm single render); "
+          "kernels d/l/c: distinct render kernels / launches / compiled in the animation")
     text = json.dumps(report, indent=1)
     if args.out:
         Path(args.out).write_text(text + "\n", encoding="utf-8")

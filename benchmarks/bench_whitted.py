@@ -26,7 +26,6 @@ import argparse
 import dataclasses
 import json
 import platform
-import statistics
 import time
 
 import numpy as np
@@ -116,6 +115,28 @@ def _primary_kernel(mi, dr, scene, width, height, spp):
     return primary
 
 
+def _primary_integrator(mi):
+    """An integrator that intersects the camera ray and returns the hit distance."""
+
+    class PrimaryOnly(mi.SamplingIntegrator):
+        def __init__(self, props):
+            super().__init__(props)
+
+        def sample(self, scene, sampler, ray, medium=None, active=True):
+            si = scene.ray_intersect(ray, active)
+            return mi.Spectrum(dr_select(si)), mi.Bool(True), []
+
+        def to_string(self):
+            return "PrimaryOnly[]"
+
+    def dr_select(si):
+        import drjit as dr
+
+        return dr.select(si.is_valid(), si.t, 0.0)
+
+    return PrimaryOnly(mi.Properties())
+
+
 def run(width=640, height=360, spp=16, repeat=5):
     """Measure; returns the result dict (also what the JSON file holds)."""
     from oceanboat.runtime import load_mitsuba
@@ -142,12 +163,18 @@ def run(width=640, height=360, spp=16, repeat=5):
         integrator = mi.load_dict(props)
         kernels[name] = lambda i=integrator: _render_sync(mi, dr, scene, i)
     kernels["primary_rays"] = _primary_kernel(mi, dr, scene, width, height, spp)
+    # The same intersections inside mi.render (sampler, camera rays, film splatting):
+    # the fixed cost every integrator pays per sample.
+    render_only = _primary_integrator(mi)
+    kernels["primary_via_render"] = lambda: _render_sync(mi, dr, scene, render_only)
     seconds = _time_all(kernels, repeat)
     for name in integrators:
         results["integrators"][name] = {"seconds": seconds[name],
                                         "samples_per_s": samples / seconds[name]}
     results["primary_rays"] = {"seconds": seconds["primary_rays"],
                                "rays_per_s": samples / seconds["primary_rays"]}
+    results["primary_via_render"] = {"seconds": seconds["primary_via_render"],
+                                     "rays_per_s": samples / seconds["primary_via_render"]}
 
     # Rays per sample of whitted, counted by the integrator itself.
     counter = mi.load_dict({**whitted_props, "count_rays": True})
@@ -170,6 +197,8 @@ def run(width=640, height=360, spp=16, repeat=5):
         "whitted_consistent_vs_path_samples": consistent["samples_per_s"] / path_rate,
         "whitted_rays_vs_primary_rays": whitted["rays_per_s"]
         / results["primary_rays"]["rays_per_s"],
+        "whitted_rays_vs_primary_in_render": whitted["rays_per_s"]
+        / results["primary_via_render"]["rays_per_s"],
     }
     results["targets_met"] = {
         "samples_ge_1.0x_path": results["ratios"]["whitted_vs_path_samples"] >= 1.0,
@@ -192,6 +221,9 @@ def _table(results):
     p = results["primary_rays"]
     lines.append(f"{'primary rays only':<20}{p['seconds']:>10.3f}{'':>12}{'1.00':>13}"
                  f"{p['rays_per_s'] / 1e6:>10.2f}")
+    p = results["primary_via_render"]
+    lines.append(f"{'primary in render':<20}{p['seconds']:>10.3f}"
+                 f"{p['rays_per_s'] / 1e6:>12.2f}{'1.00':>13}{p['rays_per_s'] / 1e6:>10.2f}")
     for name, value in results["ratios"].items():
         lines.append(f"{name:<36}{value:>8.2f}")
     return "\n".join(lines)

@@ -232,8 +232,8 @@ MESSAGES: dict[str, dict[str, str]] = {
         "en": ("please enter at most {high} frames per second for a GIF (its frame delays "
                "are in hundredths of a second, and viewers slow shorter delays down)"),
         "ru": ("для GIF введите не больше {high} кадров в секунду (задержки кадров в GIF "
-               "задаются в сотых долях секунды, а более короткие программы просмотра "
-               "замедляют)"),
+               "задаются в сотых долях секунды, а слишком короткие задержки программы "
+               "просмотра увеличивают)"),
     },
     "video_failed": {
         "en": "cannot write the video {path}: {detail}",

@@ -295,7 +295,7 @@ def integrator_dict(scene: Scene, light: Lighting) -> dict:
     if r.integrator == "path":
         return {"type": "path", "max_depth": r.max_depth}
     return {"type": "whitted", "max_depth": r.max_depth, "consistent": r.consistent,
-            "aovs": r.aovs, "ambient": {"type": "rgb", "value": light.ambient.tolist()}}
+            "aovs": r.aovs, "ambient": light.ambient.tolist()}
 
 
 def to_mitsuba_dict(scene: Scene, mi: ModuleType, light: Lighting | None = None) -> dict:

@@ -100,7 +100,10 @@ class Renderer:
         self.mi = load_mitsuba(scene.render.variant)
         self.scene = scene
         self._light = ms.lighting(scene, self.mi)
-        self.mi_scene = self.mi.load_dict(ms.to_mitsuba_dict(scene, self.mi, self._light))
+        # optimize=False: Mitsuba would merge boat parts that share a BSDF into one
+        # shape and lose the ids that the boat mask and the animation updates use.
+        self.mi_scene = self.mi.load_dict(ms.to_mitsuba_dict(scene, self.mi, self._light),
+                                          optimize=False)
         self.params = self.mi.traverse(self.mi_scene)
         # Under `path`, the AOVs come from a Whitted pass: the same geometry, and the
         # water's bumped normal (which Mitsuba's own `aov` integrator cannot see).

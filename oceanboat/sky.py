@@ -58,11 +58,12 @@ def mean_sky_radiance(directions: np.ndarray, radiance: np.ndarray) -> np.ndarra
     return hemisphere_irradiance(directions, radiance) / np.pi
 
 
-#: Sine of the depression below which the map holds the deep water. Rays refracted
-#: into the sea travel at least 41° below the horizontal, so any depression up to
-#: that would do; keeping the sky's horizon colour a few texels below the horizon
-#: stops the map's bilinear filter from darkening a band above it.
-DEEP_WATER_BELOW = -0.3
+#: Sine of the depression below which the map holds the deep water. Keeping the
+#: sky's horizon colour three texels below the horizon stops the map's bilinear
+#: filter from darkening a band above it; below that, rays refracted into the sea
+#: (at least 41° down) and rays that a steep wave reflects downwards (which in
+#: the sea would meet the next wave) see the deep water.
+DEEP_WATER_BELOW = -0.02
 
 
 def bake_environment(sky_radiance: np.ndarray, directions: np.ndarray,

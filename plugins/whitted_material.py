@@ -68,7 +68,13 @@ probabilities proportional to their weights.
 
 The material answers every attribute of :mod:`oceanboat.plugins.attributes`
 for the ``whitted`` integrator (``normal`` is the bumped world-space shading
-normal, on the side of the geometric normal).
+normal, on the side of the geometric normal; with ``fresnel`` true, ``kt``
+reports 1 − kd − ks, the surface's shadow transparency).
+
+Out-of-range values raise :class:`oceanboat.errors.ParameterError` naming
+``whitted_material.<name>``; ``mi.load_dict`` re-raises it as a
+``RuntimeError`` with that text, so scene code validates first
+(:func:`oceanboat.materials.check_material`).
 """
 
 from __future__ import annotations

@@ -358,3 +358,13 @@ def test_cli_refuses_a_folder_with_frames_without_resume(tmp_path, capsys):
     assert "--resume" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["frame_0000.png"]
     assert frame_path(tmp_path, 0).read_bytes() == data
+
+
+def test_a_boat_sailing_out_of_range_is_refused_before_anything_is_written(tmp_path):
+    # 2.85 m/s for 9 days: ~2200 km, past boat.position's ±100 km.
+    s = tiny_scene(**{"wind.direction": 0.0, "boat.heading": 90.0, "animation.frames": 10,
+                      "animation.dt": 86400.0})
+    with pytest.raises(ParameterError) as caught:
+        animate(s, tmp_path / "frames", progress=False)
+    assert caught.value.parameter == "boat.position"
+    assert list(tmp_path.iterdir()) == []
