@@ -75,9 +75,9 @@ def run_bench(out_dir: str | Path, quick: bool = False, progress: bool = True) -
     from oceanboat.outputs import atomic_write_bytes
 
     sizes = QUICK_SIZES if quick else SIZES
-    spp = 1 if quick else 4
+    spp = 4 if quick else 16
     jobs = [(w, h, textured) for textured in (False, True) for (w, h) in sizes]
-    rows = [time_render(w, h, spp, textured, repeats=2 if quick else REPEATS)
+    rows = [time_render(w, h, spp, textured)
             for w, h, textured in tqdm(jobs, desc="bench", disable=not progress)]
     result: dict = {"integrator": "whitted", "spp": spp, "quick": quick, "rows": rows}
     for textured in (False, True):
