@@ -8,7 +8,7 @@ measures, in one run, at one size and spp:
 * **warm single render**: a renderer built for frame 0, rendered once to
   compile (cold), then ``--repeats`` times before and ``--repeats`` times
   after the animation; the median of those;
-* **frames 2..N** of :func:`oceanboat.animate.animate` on the same scene
+* **frames 2..N** of :func:`oceanboat.animation.animate` on the same scene
   (into a temporary folder): the median of their whole cost (scene update +
   render + atomic PNG write) and of each part;
 * **kernels**: with Dr.Jit's kernel history on, the render kernels (the
@@ -84,7 +84,7 @@ def _time_renders(renderer, repeats: int) -> list[float]:
 def run_case(args, sun_moves: bool) -> dict:
     import drjit as dr
 
-    from oceanboat.animate import animate, frame_poses, frame_scene
+    from oceanboat.animation import animate, frame_poses, frame_scene
     from oceanboat.render import Renderer
 
     scene = _scene(args, sun_moves)

@@ -38,7 +38,7 @@ _PUBLIC = {
     "load_scene": "oceanboat.scene", "scene_from_dict": "oceanboat.scene",
     "save_scene": "oceanboat.scene", "describe_parameters": "oceanboat.scene",
     "render": "oceanboat.render", "Renderer": "oceanboat.render",
-    "RenderResult": "oceanboat.render", "animate": "oceanboat.animate",
+    "RenderResult": "oceanboat.render", "animate": "oceanboat.animation",
     "compare": "oceanboat.compare", "export_scene": "oceanboat.export",
     "sun_position": "oceanboat.sun", "boat_meshes": "oceanboat.boat",
     "boat_speed": "oceanboat.wind", "OceanboatError": "oceanboat.errors",

@@ -220,7 +220,7 @@ def _cmd_params(args: argparse.Namespace, lang: str) -> None:
 
 
 def _cmd_animate(args: argparse.Namespace, lang: str) -> None:
-    from oceanboat.animate import animate_cli
+    from oceanboat.animation import animate_cli
 
     animate_cli(args, _scene, lang)
 

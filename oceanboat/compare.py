@@ -253,7 +253,7 @@ def region_masks(scene: Scene, layers: dict[str, np.ndarray], mi) -> dict[str, n
 def _save_pil(path: Path, pixels: np.ndarray) -> None:
     from PIL import Image
 
-    outputs._atomic(path, lambda tmp: Image.fromarray(pixels, "RGB").save(tmp, format="PNG"))
+    outputs.atomic_write(path, lambda tmp: Image.fromarray(pixels, "RGB").save(tmp, format="PNG"))
 
 
 def save_side_by_side(path: Path, images: list[np.ndarray], exposure: float) -> Path:

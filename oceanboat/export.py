@@ -231,7 +231,7 @@ def _face_up(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
 
 def _save_bitmap(mi, path: Path, pixels: np.ndarray) -> None:
     bitmap = mi.Bitmap(np.ascontiguousarray(pixels, dtype=np.float32))
-    outputs._atomic(path, lambda tmp: bitmap.write(str(tmp)))
+    outputs.atomic_write(path, lambda tmp: bitmap.write(str(tmp)))
 
 
 # -- XML helpers ---------------------------------------------------------------------------------
@@ -412,7 +412,7 @@ def _dielectric(parent, ior: float) -> None:
 def _copy_texture(path, out: Path, name: str) -> str:
     source = Path(path)
     target = f"textures/{name}{source.suffix.lower()}"
-    outputs._atomic(out / target, lambda tmp: shutil.copyfile(source, tmp))
+    outputs.atomic_write(out / target, lambda tmp: shutil.copyfile(source, tmp))
     return target
 
 
@@ -463,7 +463,7 @@ def export_scene(scene: Scene, out_dir: str | Path) -> Path:
         mesh = ms.to_mi_mesh(mi, f"boat_{part}", getattr(meshes, part),
                              {"type": "diffuse"})
         name = f"meshes/boat_{part}.ply"
-        outputs._atomic(out / name, lambda tmp, m=mesh: m.write_ply(str(tmp)))
+        outputs.atomic_write(out / name, lambda tmp, m=mesh: m.write_ply(str(tmp)))
         shape = _el(root, "shape", type="ply", id=f"boat_{part}")
         _el(shape, "string", name="filename", value=name)
         texture_name = _copy_texture(texture, out, f"boat_{part}") if texture else None

@@ -211,7 +211,7 @@ MESSAGES: dict[str, dict[str, str]] = {
         "en": "please enter the path of a polar CSV file",
         "ru": "введите путь к CSV-файлу поляры",
     },
-    # oceanboat.animate (frame files)
+    # oceanboat.animation (frame files)
     "frames_exist": {
         "en": ("{path} already holds {count} frame(s) of this animation; use --resume to "
                "finish the sequence, or choose another folder"),

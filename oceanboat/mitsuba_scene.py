@@ -234,12 +234,16 @@ def boat_meshes(scene: Scene):
     The sail's boom follows the wind (:func:`oceanboat.wind.boom_angle`).
     """
     from oceanboat.boat import boat_meshes as build
-    from oceanboat.wind import boom_angle
+    from oceanboat.wind import NO_GO_DEG, boom_angle, generic_polar, load_polar
 
-    b = scene.boat
+    b, a = scene.boat, scene.animation
+    # The sail luffs inside the same no-go zone that stops the boat.
+    no_go = NO_GO_DEG
+    if a.motion == "polar":
+        no_go = (load_polar(a.polar) if a.polar else generic_polar()).no_go_deg
     return build(boat_dimensions(scene), position_xz=tuple(b.position), heading_deg=b.heading,
                  draft=b.draft, mass_kg=b.mass,
-                 boom_angle_deg=boom_angle(b.heading, scene.wind.direction),
+                 boom_angle_deg=boom_angle(b.heading, scene.wind.direction, no_go),
                  rotation_deg=scene.sun.rotation)
 
 
@@ -331,25 +335,31 @@ def to_mitsuba_dict(scene: Scene, mi: ModuleType, light: Lighting | None = None)
     return result
 
 
-def update_parameters(params, old: Scene, new: Scene, mi: ModuleType) -> None:
+def update_parameters(params, old: Scene, new: Scene, mi: ModuleType,
+                      light: Lighting) -> Lighting:
     """Change a loaded scene's parameters (``mi.traverse``) from ``old`` to ``new``.
 
     Only what differs is written: the camera, the sun and sky, the boat's pose
     and the water's parameters. Sizes and materials must not change (the
-    :class:`~oceanboat.render.Renderer` checks that).
+    :class:`~oceanboat.render.Renderer` checks that). ``light`` is the lighting
+    of ``old``; the lighting of ``new`` is returned (recomputed only when the
+    sun, the sky or the water's colour changed).
     """
-    light = lighting(new, mi)
+    relit = (new.sun, new.sky, new.water.color) != (old.sun, old.sky, old.water.color)
+    if relit:
+        light = lighting(new, mi)
     if new.camera != old.camera:
         params["sensor.to_world"] = _look_at(mi, new)
         params["water.to_world"] = water_transform(mi, new)
-    if (new.sun, new.sky, new.camera.position, new.water.color) != (
-            old.sun, old.sky, old.camera.position, old.water.color):
+    if relit or new.camera.position != old.camera.position:
         params["sun.to_world"] = sun_transform(mi, new, light)
+    if relit:
         params["sun.emitter.radiance.value"] = mi.Color3f(_visible_sun_radiance(light).tolist())
         params["sky.data"] = mi.TensorXf(light.environment)
         if "integrator.ambient.value" in params:
             params["integrator.ambient.value"] = mi.Color3f(light.ambient.tolist())
-    if (new.boat, new.wind.direction) != (old.boat, old.wind.direction):
+    if (new.boat, new.wind.direction, new.animation) != (
+            old.boat, old.wind.direction, old.animation):
         meshes = boat_meshes(new)
         for part in BOAT_PARTS:
             buffers = mesh_buffers(getattr(meshes, part))
@@ -357,6 +367,7 @@ def update_parameters(params, old: Scene, new: Scene, mi: ModuleType) -> None:
             params[f"boat_{part}.vertex_normals"] = mi.Float(buffers["vertex_normals"])
     _update_water(params, water_bsdf(old), water_bsdf(new), mi)
     params.update()
+    return light
 
 
 def _update_water(params, old: dict, new: dict, mi: ModuleType) -> None:

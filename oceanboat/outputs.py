@@ -40,14 +40,14 @@ def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
         raise OceanboatError("output_dir", path=str(path), detail=error.strerror) from None
     try:
         write(Path(temporary))
+        # mkstemp creates the file private (0600); give it the usual umask mode.
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)
         os.replace(temporary, path)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
-
-
-#: The earlier private name (tests/test_outputs.py uses it).
-_atomic = atomic_write
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:

@@ -180,8 +180,7 @@ class Renderer:
             if scene.get(name) != self.scene.get(name):
                 raise ValueError(f"{name} cannot change in place; create a new Renderer")
         old, self.scene = self.scene, scene
-        ms.update_parameters(self.params, old, scene, self.mi)
-        self._light = ms.lighting(scene, self.mi)
+        self._light = ms.update_parameters(self.params, old, scene, self.mi, self._light)
 
 
 def render(scene: Scene, seed: int | None = None) -> RenderResult:

@@ -13,20 +13,25 @@ The map uses Mitsuba's ``envmap`` convention: row v covers the polar angle
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 #: Size of the baked map (columns, rows): 0.35° per texel.
 ENVMAP_SIZE = (1024, 512)
 
 
+@functools.lru_cache(maxsize=4)
 def envmap_directions(width: int, height: int) -> np.ndarray:
-    """World directions of the texel centres, shape (height, width, 3)."""
+    """World directions of the texel centres, shape (height, width, 3), read-only."""
     u = (np.arange(width) + 0.5) / width
     v = (np.arange(height) + 0.5) / height
     theta = np.pi * v[:, None]
     phi = 2.0 * np.pi * u[None, :]
-    return np.stack(np.broadcast_arrays(np.sin(theta) * np.sin(phi), np.cos(theta),
-                                        -np.sin(theta) * np.cos(phi)), axis=-1)
+    directions = np.stack(np.broadcast_arrays(np.sin(theta) * np.sin(phi), np.cos(theta),
+                                              -np.sin(theta) * np.cos(phi)), axis=-1)
+    directions.flags.writeable = False  # shared by every caller through the cache
+    return directions
 
 
 def gradient_sky(directions: np.ndarray, zenith_rgb, horizon_rgb, gradient: bool = True) -> np.ndarray:

@@ -46,9 +46,20 @@ def test_failed_write_keeps_the_old_file_and_leaves_no_temporary(tmp_path):
         raise RuntimeError("disk full")
 
     with pytest.raises(RuntimeError):
-        outputs._atomic(target, broken)
+        outputs.atomic_write(target, broken)
     assert target.read_bytes() == b"old"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.png"]
+
+
+def test_written_files_get_the_umask_mode_not_0600(tmp_path):
+    import os
+
+    umask = os.umask(0o022)
+    try:
+        outputs.atomic_write_bytes(tmp_path / "a.bin", b"x")
+    finally:
+        os.umask(umask)
+    assert (tmp_path / "a.bin").stat().st_mode & 0o777 == 0o644
 
 
 def test_image_suffix_is_checked():

@@ -1,4 +1,4 @@
-"""Animations (oceanboat.animate): poses, resumable frame files, renders, videos, the CLI.
+"""Animations (oceanboat.animation): poses, resumable frame files, renders, videos, the CLI.
 
 The rendering tests use tiny frames (32×18 px, 2 spp) so the file stays
 under a minute; the kill-and-resume test runs the real command in a
@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from oceanboat.animate import (
+from oceanboat.animation import (
     animate,
     complete_frames,
     frame_digits,
