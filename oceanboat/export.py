@@ -66,7 +66,9 @@ import numpy as np
 
 from oceanboat import mitsuba_scene as ms
 from oceanboat import outputs
+from oceanboat.noise import octave_lattices, octave_noise
 from oceanboat.scene import Scene
+from oceanboat.water import FADE_END, FADE_START, octave_drift
 
 #: Texels per side of a ring bitmap: limits.
 RING_RESOLUTION = (64, 2048)
@@ -74,28 +76,9 @@ RING_RESOLUTION = (64, 2048)
 MAX_RINGS = 10
 #: Smallest half-size of ring 0 [m], and its ratio to the camera height.
 RING0_MIN, RING0_PER_HEIGHT = 4.0, 4.0
-#: Must match ``oceanboat.plugins.perlin_water`` (FADE_START, FADE_END).
-FADE_START, FADE_END = 0.25, 1.0
 
 
 # -- the water's height field -------------------------------------------------------------------
-
-def _octave_values(lat, x: np.ndarray, z: np.ndarray, kind: str, smoothing: bool) -> np.ndarray:
-    """One octave's noise n_i(x, z) (without its weight), as :func:`oceanboat.noise.fractal_noise`."""
-    from oceanboat import noise
-
-    m = lat.matrix
-    u = m[0, 0] * x + m[0, 1] * z + lat.offset_frac[0]
-    v = m[1, 0] * x + m[1, 1] * z + lat.offset_frac[1]
-    u = np.clip(u, -noise.LATTICE_LIMIT, noise.LATTICE_LIMIT)
-    v = np.clip(v, -noise.LATTICE_LIMIT, noise.LATTICE_LIMIT)
-    iu, iv = np.floor(u), np.floor(v)
-    pu = iu.astype(np.int64) + lat.offset_int[0] + (u - iu)
-    pv = iv.astype(np.int64) + lat.offset_int[1] + (v - iv)
-    if kind == "value":
-        return noise.value_noise(pu, pv, smoothing=smoothing)
-    return noise.gradient_noise(pu, pv)
-
 
 def water_height(water: dict, x: np.ndarray, z: np.ndarray, camera=None) -> np.ndarray:
     """The height [m] y = Σ_i a·p^i·fade_i·n_i(x, z) of ``perlin_water`` at world (x, z).
@@ -111,8 +94,6 @@ def water_height(water: dict, x: np.ndarray, z: np.ndarray, camera=None) -> np.n
         (footprint = distance² · footprint_per_metre / |camera height|); None:
         no fading.
     """
-    from oceanboat.noise import octave_lattices
-    from oceanboat.water import octave_drift
 
     stretch = (water["stretch_along"], water["stretch_across"])
     drift = octave_drift(water["time"], octaves=water["octaves"], frequency=water["frequency"],
@@ -136,8 +117,8 @@ def water_height(water: dict, x: np.ndarray, z: np.ndarray, camera=None) -> np.n
         weight = water["amplitude"] * lat.weight * (1.0 - t * t * (3.0 - 2.0 * t))
         if not np.any(weight > 0):
             continue
-        total += weight * _octave_values(lat, x - origin[0], z - origin[1], water["noise"],
-                                         water["smoothing"])
+        total += weight * octave_noise(lat, x - origin[0], z - origin[1], kind=water["noise"],
+                                       smoothing=water["smoothing"])
     return total
 
 

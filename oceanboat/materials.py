@@ -1,6 +1,8 @@
 """Whitted materials (the original's CSurface) and their Mitsuba BSDF dicts.
 
-A :class:`Material` holds the original's coefficients; :func:`material_bsdf_dict`
+A :class:`~oceanboat.scene.Material` (the scene model's ``boat.material``,
+``boat.sail_material``, ``boat.mast_material``) holds the original's
+coefficients; :func:`check_material` checks them; :func:`material_bsdf_dict`
 turns one, with a colour or an image texture and an optional height map, into
 the dict of a ``whitted_material`` BSDF (:mod:`oceanboat.plugins.whitted_material`).
 
@@ -13,64 +15,28 @@ bitmap, so every BMP Pillow can read works.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import struct
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from oceanboat.errors import ParameterError
+from oceanboat.scene import Boat, Material
 
-#: Ranges of the coefficients (inclusive).
-RANGES = {"ka": (0.0, 1.0), "kd": (0.0, 1.0), "ks": (0.0, 1.0), "phong_exponent": (0.0, 10000.0),
-          "kr": (0.0, 1.0), "kt": (0.0, 1.0), "ior": (1.0, 3.0)}
+#: Ranges of the coefficients (inclusive), as the scene model declares them.
+RANGES = {f.name: (f.metadata["param"].low, f.metadata["param"].high)
+          for f in dataclasses.fields(Material)}
 #: Slack on kd + ks + kr + kt ≤ 1 for values written with a few decimals.
 ENERGY_TOLERANCE = 1e-6
 #: File name endings accepted for textures.
 TEXTURE_SUFFIXES = (".bmp", ".png", ".jpg", ".jpeg", ".exr")
 
 
-@dataclass(frozen=True)
-class Material:
-    """Coefficients of a Whitted material (the original's CSurface); defaults: painted wood.
-
-    Attributes
-    ----------
-    ka
-        Ambient coefficient, 0–1 (multiplies the sky's ambient radiance; Whitted only).
-    kd
-        Diffuse (Lambert) coefficient, 0–1.
-    ks
-        Phong specular coefficient, 0–1.
-    phong_exponent
-        Phong exponent p, 0–10000 (larger: a smaller, sharper highlight).
-    kr
-        Mirror reflection coefficient, 0–1.
-    kt
-        Transmission (transparency) coefficient, 0–1; also the shadow transparency.
-    ior
-        Relative index of refraction n_inside / n_outside, 1–3 (1: a thin sheet).
-
-    The sum kd + ks + kr + kt must not exceed 1 (energy conservation).
-    """
-
-    ka: float = 0.5
-    kd: float = 0.65
-    ks: float = 0.3
-    phong_exponent: float = 60.0
-    kr: float = 0.05
-    kt: float = 0.0
-    ior: float = 1.0
-
-    def check(self, prefix: str = "material") -> None:
-        """Raise :class:`ParameterError` naming ``{prefix}.{name}`` for a bad coefficient."""
-        check_material(self, prefix)
-
-
-#: Presets, the same as the scene model's defaults: painted hull, canvas sail, varnished mast.
-HULL = Material(ka=0.5, kd=0.65, ks=0.3, phong_exponent=60.0, kr=0.05)
-SAIL = Material(ka=0.6, kd=0.85, ks=0.05, phong_exponent=8.0, kr=0.0)
-MAST = Material(ka=0.5, kd=0.6, ks=0.3, phong_exponent=30.0, kr=0.0)
+#: Presets: the scene model's defaults for a painted hull, a canvas sail, a varnished mast.
+HULL = Boat().material
+SAIL = Boat().sail_material
+MAST = Boat().mast_material
 
 
 def check_material(material: Any, prefix: str = "material") -> None:

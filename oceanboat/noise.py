@@ -310,6 +310,38 @@ def octave_lattices(*, octaves: int, persistence: float, frequency: float, seed:
     return result
 
 
+def octave_noise(lat, x, y, *, kind: str = "value", smoothing: bool = True,
+                 gradient: bool = False):
+    """One octave's noise n_i(x, y), without its weight (see :func:`fractal_noise`).
+
+    Parameters
+    ----------
+    lat
+        The octave's lattice (one item of :func:`octave_lattices`).
+    x, y
+        Points [m] relative to the lattices' ``origin``, arrays of one shape.
+    kind, smoothing
+        As :func:`fractal_noise`.
+    gradient
+        Also return (∂n/∂x, ∂n/∂y) [per metre].
+    """
+    m = lat.matrix
+    u = m[0, 0] * x + m[0, 1] * y + lat.offset_frac[0]
+    v = m[1, 0] * x + m[1, 1] * y + lat.offset_frac[1]
+    # Integer offsets are added to the lattice index, as in the kernel.
+    iu, fu = _split(u)
+    iv, fv = _split(v)
+    pu, pv = iu + lat.offset_int[0] + fu, iv + lat.offset_int[1] + fv
+    if kind == "value":
+        result = value_noise(pu, pv, smoothing=smoothing, gradient=gradient)
+    else:
+        result = gradient_noise(pu, pv, gradient=gradient)
+    if not gradient:
+        return result
+    n, du, dv = result
+    return n, m[0, 0] * du + m[1, 0] * dv, m[0, 1] * du + m[1, 1] * dv
+
+
 def fractal_noise(x, y, *, octaves: int, persistence: float, frequency: float,
                   kind: str = "value", smoothing: bool = True, seed: int = 0,
                   angle_deg: float = 0.0, stretch=(1.0, 1.0), drift=None,
@@ -344,20 +376,10 @@ def fractal_noise(x, y, *, octaves: int, persistence: float, frequency: float,
     for lat in octave_lattices(octaves=octaves, persistence=persistence, frequency=frequency,
                                seed=seed, angle_deg=angle_deg, stretch=stretch, drift=drift,
                                origin=origin):
-        m = lat.matrix
-        u = m[0, 0] * x + m[0, 1] * y + lat.offset_frac[0]
-        v = m[1, 0] * x + m[1, 1] * y + lat.offset_frac[1]
-        # Integer offsets are added to the lattice index, as in the kernel.
-        iu, fu = _split(u)
-        iv, fv = _split(v)
-        pu, pv = iu + lat.offset_int[0] + fu, iv + lat.offset_int[1] + fv
-        if kind == "value":
-            n, du, dv = value_noise(pu, pv, smoothing=smoothing, gradient=True)
-        else:
-            n, du, dv = gradient_noise(pu, pv, gradient=True)
+        n, dx, dy = octave_noise(lat, x, y, kind=kind, smoothing=smoothing, gradient=True)
         total += lat.weight * n
-        gx += lat.weight * (m[0, 0] * du + m[1, 0] * dv)
-        gy += lat.weight * (m[0, 1] * du + m[1, 1] * dv)
+        gx += lat.weight * dx
+        gy += lat.weight * dy
     if gradient:
         return total, gx, gy
     return total

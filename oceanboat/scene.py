@@ -161,6 +161,12 @@ class Material:
     kt: float = param(0.0, "float", "transparency", low=0.0, high=1.0)
     ior: float = param(1.0, "float", "index of refraction (1: thin surface)", low=1.0, high=3.0)
 
+    def check(self, prefix: str = "material") -> None:
+        """Check the ranges and kd + ks + kr + kt ≤ 1, naming ``{prefix}.{name}`` in errors."""
+        from oceanboat.materials import check_material
+
+        check_material(self, prefix)
+
 
 def _material(**changes: Any) -> Any:
     value = dataclasses.replace(Material(), **changes)
@@ -321,12 +327,7 @@ def _check_constraints(scene: Scene) -> None:
         raise ParameterError("sun.radius", scene.sun.radius, "must_be_less",
                              other="sun.distance", other_value=scene.sun.distance)
     for name in ("material", "sail_material", "mast_material"):
-        m = getattr(b, name)
-        total = m.kd + m.ks + m.kr + m.kt
-        if total > 1.0 + 1e-9:
-            raise ParameterError(f"boat.{name}.kt", m.kt, "must_not_exceed",
-                                 other=f"1 - kd - ks - kr of boat.{name}",
-                                 other_value=round(1.0 - m.kd - m.ks - m.kr, 6))
+        getattr(b, name).check(f"boat.{name}")
 
 
 def scene_from_dict(data: dict, base_dir: str | Path | None = None) -> Scene:

@@ -60,6 +60,12 @@ ANISOTROPY_MIN_WIND = 1.0
 NOISE_KINDS = ("value", "gradient")
 
 
+#: Footprint/wavelength ratios between which an octave fades out (smoothstep):
+#: fully present below 1/4 lattice cell per pixel footprint, gone at one cell per
+#: footprint. The plugin and the exported height maps both use them.
+FADE_START, FADE_END = 0.25, 1.0
+
+
 def cox_munk_mss(wind_speed):
     """Cox–Munk mean square slope σ² (dimensionless) at wind speed [m/s]."""
     return CM_ISOTROPIC[0] + CM_ISOTROPIC[1] * np.asarray(wind_speed, dtype=float)

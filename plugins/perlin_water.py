@@ -95,11 +95,7 @@ import mitsuba as mi
 from oceanboat.noise import octave_lattices
 from oceanboat.plugins import noise_kernel
 from oceanboat.plugins.attributes import ATTRIBUTES
-from oceanboat.water import octave_drift
-
-#: Footprint/wavelength ratios between which an octave fades out (smoothstep):
-#: fully present below 1/4 cell per footprint, gone at one cell per footprint.
-FADE_START, FADE_END = 0.25, 1.0
+from oceanboat.water import FADE_END, FADE_START, octave_drift
 
 #: Smallest |cos θ| used to stretch the footprint at grazing angles.
 MIN_COS = 1e-4
