@@ -22,8 +22,6 @@ from __future__ import annotations
 
 import copy
 import math
-import os
-import tempfile
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
@@ -33,6 +31,7 @@ import trimesh
 from oceanboat.errors import ParameterError
 from oceanboat.frame import heading_rotation
 from oceanboat.hull import build_hull, deck_height, keel_height, make_mesh, stations
+from oceanboat.outputs import atomic_write_bytes
 
 #: Side of the mast's square cross-section as a fraction of the hull length
 #: (SPEC §4: "a fixed fraction of the boat length"): 15 cm on a 6 m boat.
@@ -485,9 +484,10 @@ def export_boat(meshes: BoatMeshes, path) -> Path:
 
     OBJ keeps the parts as named objects (``o hull`` ...) with normals and
     UVs and no material file; GLB keeps them as named nodes; PLY holds one
-    mesh (the parts concatenated, normals and UVs kept). The file is written
-    to a temporary file in the same folder and renamed over ``path``, so a
-    failure never leaves a half-written file nor destroys an earlier one.
+    mesh (the parts concatenated, normals and UVs kept). Every part is a
+    closed (watertight) surface in every format. The file is written to a
+    temporary file in the same folder and renamed over ``path``, so a failure
+    never leaves a half-written file nor destroys an earlier one.
 
     Returns
     -------
@@ -503,7 +503,7 @@ def export_boat(meshes: BoatMeshes, path) -> Path:
     if ext not in EXPORT_EXTENSIONS:
         raise ParameterError("output", str(path), "file_extension",
                              choices=", ".join(EXPORT_EXTENSIONS))
-    parts = meshes.as_dict()
+    parts = {name: _welded(mesh) for name, mesh in meshes.as_dict().items()}
     scene = trimesh.Scene()
     for name, mesh in parts.items():
         scene.add_geometry(mesh, geom_name=name, node_name=name)
@@ -513,15 +513,19 @@ def export_boat(meshes: BoatMeshes, path) -> Path:
         data = _obj_text(parts)
     else:
         data = scene.export(file_type="glb")
-    payload = data.encode() if isinstance(data, str) else data
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(payload)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write_bytes(path, data.encode() if isinstance(data, str) else data)
     return path
+
+
+def _welded(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
+    """The part with coincident vertices merged, so that each file's parts are closed.
+
+    The mast and the sail split their vertices for flat shading; welded, they
+    are watertight as the hull is (their normals are then averaged at the
+    edges). The hull is already one closed surface and keeps its crease normals.
+    """
+    if mesh.is_watertight:
+        return mesh
+    welded = mesh.copy()
+    welded.merge_vertices(merge_tex=True, merge_norm=True)
+    return welded

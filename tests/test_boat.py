@@ -468,9 +468,10 @@ def test_export_round_trip(tmp_path, placed, ext):
     if ext == ".ply":
         mesh = trimesh.load(path, process=False)
         parts = mesh.split(only_watertight=False)
-        hulls = [p for p in parts if p.is_watertight]
-        assert len(hulls) == 1 and len(hulls[0].faces) == len(placed.hull.faces)
-        assert hulls[0].volume == pytest.approx(placed.hull.volume, rel=1e-5)
+        assert len(parts) == 3 and all(p.is_watertight for p in parts)
+        hull = max(parts, key=lambda p: len(p.faces))
+        assert len(hull.faces) == len(placed.hull.faces)
+        assert hull.volume == pytest.approx(placed.hull.volume, rel=1e-5)
         np.testing.assert_allclose(mesh.bounds, _combined_bounds(placed), atol=1e-5)
         assert np.asarray(mesh.visual.uv).shape == (len(mesh.vertices), 2)
         # Parts are concatenated in order: the hull's normals come first.
