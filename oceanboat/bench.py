@@ -125,16 +125,3 @@ def _plot(result: dict) -> bytes:
     figure.savefig(buffer, format="png")
     plt.close(figure)
     return buffer.getvalue()
-
-
-def bench_cli(out_dir: str, quick: bool = False, lang: str = "en") -> None:
-    """The ``oceanboat bench`` command: run, then print the summary."""
-    from oceanboat.i18n import translate
-
-    result = run_bench(out_dir, quick=quick)
-    for name in ("fit_plain", "fit_textured"):
-        fit = result[name]
-        print(f"{name}: {fit['slope_s_per_megapixel']:.3f} s/MP + {fit['intercept_s']:.3f} s, "
-              f"R² = {fit['r2']:.4f}")
-    print(f"texture overhead: {100 * result['texture_overhead']:+.1f} %")
-    print(translate("saved", lang, path=str(Path(out_dir) / "bench.png")))

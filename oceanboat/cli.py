@@ -239,9 +239,15 @@ def _cmd_export(args: argparse.Namespace, lang: str) -> None:
 
 
 def _cmd_bench(args: argparse.Namespace, lang: str) -> None:
-    from oceanboat.bench import bench_cli
+    from oceanboat.bench import run_bench
 
-    bench_cli(args.output, quick=args.quick, lang=lang)
+    result = run_bench(args.output, quick=args.quick)
+    for name in ("fit_plain", "fit_textured"):
+        fit = result[name]
+        print(f"{name}: {fit['slope_s_per_megapixel']:.3f} s/MP + {fit['intercept_s']:.3f} s, "
+              f"R² = {fit['r2']:.4f}")
+    print(f"texture overhead: {100 * result['texture_overhead']:+.1f} %")
+    _say(lang, "saved", path=str(Path(args.output) / "bench.png"))
 
 
 COMMANDS = {"render": _cmd_render, "validate": _cmd_validate, "sun": _cmd_sun,

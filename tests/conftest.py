@@ -18,3 +18,8 @@ def mi():
 def rng():
     """A seeded numpy random generator (never the global one)."""
     return np.random.default_rng(20261213)
+
+
+def pytest_addoption(parser):
+    parser.addoption("--regenerate-references", action="store_true", default=False,
+                     help="write the reference renders of tests/test_references.py anew")
