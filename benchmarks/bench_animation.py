@@ -85,7 +85,7 @@ def run_case(args, sun_moves: bool) -> dict:
     import drjit as dr
 
     from oceanboat.animation import animate, frame_poses, frame_scene
-    from oceanboat.render import Renderer
+    from oceanboat.rendering import Renderer
 
     scene = _scene(args, sun_moves)
     first = frame_scene(scene, frame_poses(scene)[0])

@@ -17,7 +17,7 @@ clears. ``--resume`` renders only the frames :func:`complete_frames` does
 not find complete.
 
 :func:`animate` renders them: it loads the Mitsuba scene once
-(:class:`oceanboat.render.Renderer`) and changes it in place for each
+(:class:`oceanboat.rendering.Renderer`) and changes it in place for each
 further frame, so the compiled kernels are reused; :func:`write_video`
 assembles the frames into an MP4 or a GIF. The pose and file helpers above
 it import no Mitsuba. See ``docs/animation.md``.
@@ -487,7 +487,7 @@ def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool 
 
     Notes
     -----
-    The Mitsuba scene is loaded once (:class:`oceanboat.render.Renderer`);
+    The Mitsuba scene is loaded once (:class:`oceanboat.rendering.Renderer`);
     each further frame is an in-place parameter update, so the compiled
     kernels are reused. Every frame uses the sampler seed ``render.seed``.
     """
@@ -518,7 +518,7 @@ def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool 
     timings: list[FrameTiming] = []
     build_s = 0.0
     if pending:
-        from oceanboat.render import Renderer
+        from oceanboat.rendering import Renderer
 
         start = time.perf_counter()
         renderer = Renderer(frame_scene(scene, poses[pending[0]], draft=draft))

@@ -45,7 +45,7 @@ def _scene(width: int, height: int, spp: int, textured: bool):
 def time_render(width: int, height: int, spp: int, textured: bool,
                 repeats: int = REPEATS) -> dict:
     """Median wall time (s) of warm renders of the default scene at one size."""
-    from oceanboat.render import Renderer
+    from oceanboat.rendering import Renderer
 
     renderer = Renderer(_scene(width, height, spp, textured))
     renderer.render()  # compiles, or loads the kernels from Dr.Jit's cache

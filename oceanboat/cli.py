@@ -155,7 +155,7 @@ def _say(lang: str, key: str, **fields) -> None:
 
 def _cmd_render(args: argparse.Namespace, lang: str) -> None:
     from oceanboat.outputs import check_image_path
-    from oceanboat.render import render
+    from oceanboat.rendering import render
 
     output = check_image_path(args.output)
     scene = _scene(args, {"render.aovs": True} if args.aovs else None)
@@ -226,7 +226,7 @@ def _cmd_animate(args: argparse.Namespace, lang: str) -> None:
 
 
 def _cmd_compare(args: argparse.Namespace, lang: str) -> None:
-    from oceanboat.compare import compare_cli
+    from oceanboat.comparison import compare_cli
 
     compare_cli(args, _scene, lang)
 

@@ -341,7 +341,7 @@ def update_parameters(params, old: Scene, new: Scene, mi: ModuleType,
 
     Only what differs is written: the camera, the sun and sky, the boat's pose
     and the water's parameters. Sizes and materials must not change (the
-    :class:`~oceanboat.render.Renderer` checks that). ``light`` is the lighting
+    :class:`~oceanboat.rendering.Renderer` checks that). ``light`` is the lighting
     of ``old``; the lighting of ``new`` is returned (recomputed only when the
     sun, the sky or the water's colour changed).
     """

@@ -205,7 +205,7 @@ def test_update_gives_the_image_of_a_fresh_renderer(mi):
     # What Renderer.update changes (boat, water time, moving sun, following
     # camera) must be all that differs: frame 3 reached by updates equals frame
     # 3 loaded directly. This is what makes resumed frames match.
-    from oceanboat.render import Renderer
+    from oceanboat.rendering import Renderer
 
     s = tiny_scene(**{"animation.frames": 4, "animation.sun_moves": True,
                       "animation.dt": 60.0, "camera.follow_boat": True})

@@ -86,7 +86,7 @@ def test_stock_mitsuba_renders_the_export_like_oceanboat_path(mi, exported, tmp_
     """Fresh interpreter, no oceanboat: mi.load_file + render, then compare within noise."""
     from oceanboat.llvm import find_llvm
     from oceanboat.outputs import display_rgb
-    from oceanboat.render import Renderer
+    from oceanboat.rendering import Renderer
 
     scene, path = exported
     result = tmp_path / "stock.npy"

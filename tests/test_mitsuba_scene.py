@@ -9,7 +9,7 @@ import pytest
 
 from oceanboat import mitsuba_scene as ms
 from oceanboat import sky
-from oceanboat.render import Renderer
+from oceanboat.rendering import Renderer
 from oceanboat.scene import apply_overrides, default_scene
 
 TINY = {"render.width": 40, "render.height": 24, "render.spp": 2}
@@ -91,7 +91,7 @@ def test_passes_and_bands_render_the_same_picture(mi, monkeypatch):
     scene = apply_overrides(default_scene(), {**TINY, "render.spp": 16,
                                               "camera.direction": [0.0, -0.05, 1.0]})
     whole = Renderer(scene).render().image
-    from oceanboat import render as render_module
+    from oceanboat import rendering as render_module
 
     monkeypatch.setattr(render_module, "MAX_LANES", 40 * 6 * 2)  # bands of 6 rows, 2 spp
     split = Renderer(scene).render().image

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from oceanboat.render import render
+from oceanboat.rendering import render
 from oceanboat.scene import apply_overrides, default_scene
 
 #: The renders: file name → overrides of the built-in default scene.

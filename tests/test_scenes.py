@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from oceanboat.render import Renderer
+from oceanboat.rendering import Renderer
 from oceanboat.scene import apply_overrides, default_scene, load_scene
 
 SCENES = sorted((Path(__file__).resolve().parents[1] / "scenes").glob("*.toml"))

@@ -1,4 +1,4 @@
-"""oceanboat.compare: metrics on synthetic images, well-formed outputs, consistent mode vs path."""
+"""oceanboat.comparison: metrics on synthetic images, well-formed outputs, consistent mode vs path."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from oceanboat import compare as cmp
+from oceanboat import comparison as cmp
 from oceanboat.errors import ParameterError
 from oceanboat.scene import apply_overrides, default_scene
 
@@ -122,7 +122,7 @@ def test_consistent_whitted_matches_path_on_water_and_sky(mi):
     four standard errors of the two images plus 0.5 % (the tolerance style of
     tests/plugins/test_whitted.py).
     """
-    from oceanboat.render import Renderer
+    from oceanboat.rendering import Renderer
 
     scene = apply_overrides(default_scene(), {
         "render.width": 64, "render.height": 36, "boat.position": [0.0, 200.0],

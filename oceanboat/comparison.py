@@ -339,7 +339,7 @@ def compare(scene: Scene, out_dir: str | Path, *, spp: int | None = None,
         ``--spp`` / ``--ref-spp`` out of range.
     """
     from oceanboat import report
-    from oceanboat.render import Renderer
+    from oceanboat.rendering import Renderer
 
     spp = _check_count(scene.render.spp if spp is None else spp, "--spp", *SPP_RANGE)
     ref_spp = _check_count(max(DEFAULT_REF_SPP, spp) if ref_spp is None else ref_spp,
