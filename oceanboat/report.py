@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+
 def _f(value, digits: int = 4) -> str:
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "–"

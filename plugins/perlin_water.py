@@ -91,10 +91,10 @@ from __future__ import annotations
 
 import drjit as dr
 import mitsuba as mi
-
-from oceanboat.noise import octave_lattices
 from oceanboat.plugins import noise_kernel
 from oceanboat.plugins.attributes import ATTRIBUTES
+
+from oceanboat.noise import octave_lattices
 from oceanboat.water import FADE_END, FADE_START, octave_drift
 
 #: Smallest |cos θ| used to stretch the footprint at grazing angles.

@@ -169,7 +169,7 @@ def test_write_frame_is_complete_and_leaves_no_temporary(tmp_path):
 # --------------------------------------------------------- frame scenes
 
 def test_frame_scene_applies_only_the_pose():
-    start = dt.datetime(2024, 6, 21, 12, 0, tzinfo=dt.timezone.utc)
+    start = dt.datetime(2024, 6, 21, 12, 0, tzinfo=dt.UTC)
     s = scene(sun=Sun(datetime=start), wind=Wind(speed=6.0, direction=0.0),
               boat=Boat(heading=90.0),
               camera=Camera(position=(-10.0, 3.0, 0.0), target=(0.0, 1.0, 0.0), follow_boat=True),

@@ -191,7 +191,7 @@ def test_simple_model_reads_the_clock_and_ignores_longitude():
 # March equinox 2024: 03:06 UTC. On the equator at Greenwich the sun rises due
 # east at 12:00 − 6 h − equation of time (−7.5 min) ≈ 06:07.5 UTC and climbs
 # vertically at 15°/h: at 06:30 it is 5.6° up, due east.
-EQUINOX_SUNRISE = dt.datetime(2024, 3, 20, 6, 30, tzinfo=dt.timezone.utc)
+EQUINOX_SUNRISE = dt.datetime(2024, 3, 20, 6, 30, tzinfo=dt.UTC)
 
 
 @pytest.mark.parametrize(("rotation", "expected"), [
@@ -257,7 +257,7 @@ def test_no_mitsuba_import():
 # Bad input
 # ---------------------------------------------------------------------------
 
-GOOD_TIME = dt.datetime(2024, 6, 21, 12, 0, tzinfo=dt.timezone.utc)
+GOOD_TIME = dt.datetime(2024, 6, 21, 12, 0, tzinfo=dt.UTC)
 
 
 @pytest.mark.parametrize(("when", "latitude", "longitude", "kwargs", "parameter", "key"), [
@@ -352,7 +352,7 @@ SUNSKY_CASES = [
     (48.21, 16.37, dt.datetime(2010, 6, 21, 17, 45, 30, tzinfo=CET)),
     (-33.87, 151.21, dt.datetime(2005, 1, 10, 8, 30, 0,
                                  tzinfo=dt.timezone(dt.timedelta(hours=10)))),
-    (64.15, -21.94, dt.datetime(2014, 3, 1, 13, 10, 0, tzinfo=dt.timezone.utc)),
+    (64.15, -21.94, dt.datetime(2014, 3, 1, 13, 10, 0, tzinfo=dt.UTC)),
     (1.29, 103.85, dt.datetime(1999, 9, 23, 12, 5, 0,
                                tzinfo=dt.timezone(dt.timedelta(hours=8)))),
 ]

@@ -6,9 +6,9 @@ import math
 
 import numpy as np
 import pytest
+from oceanboat.plugins.attributes import ATTRIBUTES
 
 from oceanboat import noise, water
-from oceanboat.plugins.attributes import ATTRIBUTES
 
 #: float32 kernel vs float64 numpy: values and gradients of one octave on the
 #: unit lattice (|coords| ≤ 300 → ulp ≈ 3·10⁻⁵ of the fraction).

@@ -9,8 +9,16 @@ import numpy as np
 import pytest
 
 from oceanboat.errors import ParameterError
-from oceanboat.materials import (HULL, MAST, SAIL, Material, bmp_is_plain, check_material,
-                                 material_bsdf_dict, texture_source)
+from oceanboat.materials import (
+    HULL,
+    MAST,
+    SAIL,
+    Material,
+    bmp_is_plain,
+    check_material,
+    material_bsdf_dict,
+    texture_source,
+)
 
 #: Lanes for the Monte Carlo estimates below (a few ms each).
 LANES = 200_000
