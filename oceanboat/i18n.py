@@ -113,10 +113,6 @@ MESSAGES: dict[str, dict[str, str]] = {
         "en": "please write key=value, e.g. {example}",
         "ru": "напишите ключ=значение, например {example}",
     },
-    "override_value": {
-        "en": "the value is not a TOML value (number, \"string\", [array], true/false, datetime): {detail}",
-        "ru": "значение не является значением TOML (число, \"строка\", [массив], true/false, дата): {detail}",
-    },
     "scene_missing": {
         "en": "scene file {path} does not exist",
         "ru": "файл сцены {path} не существует",

@@ -431,8 +431,9 @@ def apply_overrides(scene: Scene, overrides: dict[str, Any]) -> Scene:
 def parse_override(text: str) -> tuple[str, Any]:
     """Parse one ``--set key=value``; the value is a TOML value.
 
-    A bare word that is not TOML (``render.integrator=path``) is taken as a
-    string, as a user would expect.
+    Text that is not a TOML value (``render.integrator=path``, a mistyped
+    date) is passed on as a string, so that the parameter's own check says
+    what is allowed.
     """
     if "=" not in text:
         raise ParameterError("--set", text, "override_syntax", example="wind.speed=12")
@@ -442,10 +443,8 @@ def parse_override(text: str) -> tuple[str, Any]:
         raise ParameterError("--set", text, "override_syntax", example="wind.speed=12")
     try:
         return key, tomllib.loads(f"v = {raw}")["v"]
-    except tomllib.TOMLDecodeError as error:
-        if raw and all(c.isalnum() or c in "_-./" for c in raw) and not raw[0].isdigit():
-            return key, raw
-        raise ParameterError(key, raw, "override_value", detail=str(error)) from None
+    except tomllib.TOMLDecodeError:
+        return key, raw
 
 
 def save_scene(scene: Scene, path: str | Path) -> None:

@@ -42,6 +42,7 @@ import numpy as np
 
 from oceanboat.errors import ParameterError
 from oceanboat.frame import compass_to_world
+from oceanboat.params import DATETIME_EXAMPLE
 
 # --------------------------------------------------------------------------
 # Constants (the one place for them)
@@ -75,8 +76,6 @@ REFRACTION_LIMIT_DEG = -(0.26667 + 0.5667)
 STANDARD_PRESSURE_HPA = 1010.0
 STANDARD_TEMPERATURE_C = 10.0
 
-#: Example shown when a datetime is refused.
-DATETIME_EXAMPLE = "2024-06-21T12:00:00+02:00"
 
 _J2000 = 2451545.0  # Julian day of 2000-01-01 12:00 TT
 _UNIX_EPOCH_JD = 2440587.5  # Julian day of 1970-01-01 00:00 UTC

@@ -21,6 +21,7 @@ import pytest
 
 from oceanboat.errors import ParameterError
 from oceanboat.frame import compass_to_world
+from oceanboat.params import DATETIME_EXAMPLE
 from oceanboat.sun import (
     REC709_LUMINANCE,
     air_mass,
@@ -281,7 +282,7 @@ def test_bad_input_is_refused(when, latitude, longitude, kwargs, parameter, key)
 def test_naive_datetime_message_gives_an_example():
     with pytest.raises(ParameterError) as caught:
         sun_position(dt.datetime(2024, 6, 21, 12, 0), 48.0, 16.0)
-    assert "2024-06-21T12:00:00+02:00" in str(caught.value)
+    assert DATETIME_EXAMPLE in str(caught.value)
 
 
 # ---------------------------------------------------------------------------
