@@ -22,14 +22,18 @@ import numpy as np
 from oceanboat.noise import LATTICE_LIMIT, PERLIN_PERMUTATION
 
 
+def _hash_core(n):
+    """The original's integer hash of the combined coordinate n = x + 57·y (``mi.UInt32``)."""
+    n = (n << 13) ^ n
+    return (n * (n * n * 15731 + 789221) + 1376312589) & 0x7FFFFFFF
+
+
 def hash_integer(ix, iy):
     """The integer core of the hash (``mi.UInt32``, 31 bits) of ``mi.Int32`` lattice coordinates."""
     # UInt32 arithmetic wraps like two's-complement int32 in +, *, <<, ^, &.
     x = dr.reinterpret_array(mi.UInt32, mi.Int32(ix))
     y = dr.reinterpret_array(mi.UInt32, mi.Int32(iy))
-    n = x + y * 57
-    n = (n << 13) ^ n
-    return (n * (n * n * 15731 + 789221) + 1376312589) & 0x7FFFFFFF
+    return _hash_core(x + y * 57)
 
 
 def hash_noise(ix, iy):
@@ -46,16 +50,49 @@ def smoothed_noise(ix, iy):
 
 
 def _smoothed_block(ix, iy):
-    """Smoothed noise at the 4 cell corners, from the 4×4 hashes they share (16, not 36)."""
-    h = [[hash_noise(ix + i, iy + j) for j in range(-1, 3)] for i in range(-1, 3)]
+    """Smoothed noise at the 4 cell corners, from the 4×4 hashes they share (16, not 36).
 
-    def at(i, j):  # i, j in {0, 1}: the corner (ix + i, iy + j); +1 indexes the block
-        a, b = i + 1, j + 1
-        corners = h[a - 1][b - 1] + h[a + 1][b - 1] + h[a - 1][b + 1] + h[a + 1][b + 1]
-        sides = h[a - 1][b] + h[a + 1][b] + h[a][b - 1] + h[a][b + 1]
-        return corners * (1.0 / 16.0) + sides * 0.125 + h[a][b] * 0.25
+    Bit-identical hashes with less work: the combined coordinate of (ix + i, iy + j)
+    is that of (ix, iy) plus the constant i + 57·j (both wrap modulo 2³²). Elias's
+    weights (corners/16 + sides/8 + centre/4) are the separable [1, 2, 1] ⊗ [1, 2, 1] / 16,
+    applied to the raw hash integers (as floats) and mapped to [−1, 1] once per
+    corner: h = 1 − n/2³⁰ and the weights sum to 1. The float32 sums differ from the
+    direct form by rounding only (≲ 1e-6).
+    """
+    x = dr.reinterpret_array(mi.UInt32, mi.Int32(ix))
+    y = dr.reinterpret_array(mi.UInt32, mi.Int32(iy))
+    base = x + y * 57
+    h = [[mi.Float(_hash_core(base + ((i + 57 * j) & 0xFFFFFFFF))) for j in range(-1, 3)]
+         for i in range(-1, 3)]
+    # [1, 2, 1] along j for every row i, at the two inner columns.
+    rows = [[dr.fma(2.0, h[a][b], h[a][b - 1] + h[a][b + 1]) for b in (1, 2)] for a in range(4)]
+    scale = -1.0 / (16.0 * 1073741824.0)
+
+    def at(i, j):  # i, j in {0, 1}: the corner (ix + i, iy + j)
+        a = i + 1
+        total = dr.fma(2.0, rows[a][j], rows[a - 1][j] + rows[a + 1][j])
+        return dr.fma(scale, total, 1.0)
 
     return at(0, 0), at(1, 0), at(0, 1), at(1, 1)
+
+
+def _cosine_weights(f):
+    """w = ½ − ½·cos(πf) and dw/df = (π/2)·sin(πf) for fractions f in [0, 1).
+
+    A polynomial instead of ``dr.sincos`` (no range reduction needed): with
+    x = π(f − ½) ∈ [−π/2, π/2), cos(πf) = −sin x and sin(πf) = cos x, and the
+    Taylor series to x¹¹ and x¹² are exact there to 6e-8, below float32's
+    resolution of w.
+    """
+    x = dr.pi * (mi.Float(f) - 0.5)
+    x2 = x * x
+    sin_poly = mi.Float(-1.0 / 39916800.0)
+    for c in (1.0 / 362880.0, -1.0 / 5040.0, 1.0 / 120.0, -1.0 / 6.0, 1.0):
+        sin_poly = dr.fma(sin_poly, x2, c)
+    cos_poly = mi.Float(1.0 / 479001600.0)
+    for c in (-1.0 / 3628800.0, 1.0 / 40320.0, -1.0 / 720.0, 1.0 / 24.0, -0.5, 1.0):
+        cos_poly = dr.fma(cos_poly, x2, c)
+    return dr.fma(0.5 * x, sin_poly, 0.5), (0.5 * dr.pi) * cos_poly
 
 
 def split(x):
@@ -77,10 +114,8 @@ def value_noise_cell(ix, iy, fx, fy, smoothing: bool = True):
     else:
         v00, v10 = hash_noise(ix, iy), hash_noise(ix + 1, iy)
         v01, v11 = hash_noise(ix, iy + 1), hash_noise(ix + 1, iy + 1)
-    sx, cx = dr.sincos(dr.pi * fx)
-    sy, cy = dr.sincos(dr.pi * fy)
-    wx, dwx = 0.5 - 0.5 * cx, (0.5 * dr.pi) * sx
-    wy, dwy = 0.5 - 0.5 * cy, (0.5 * dr.pi) * sy
+    wx, dwx = _cosine_weights(fx)
+    wy, dwy = _cosine_weights(fy)
     d0, d1 = v10 - v00, v11 - v01
     i0 = dr.fma(wx, d0, v00)
     i1 = dr.fma(wx, d1, v01)

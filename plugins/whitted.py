@@ -210,6 +210,87 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             ray = hit.spawn_ray_to(target)
         return s, rays
 
+    # -- one hit ------------------------------------------------------------------
+
+    def _direct(self, scene, lights, si, nf, v, kd, ks, p, color, glossy, samples):
+        """Σ_j S_j·I_j·(diffuse + Phong) at the hits ``glossy``, and the shadow rays traced."""
+        local = mi.Color3f(0.0)
+        rays = mi.Float(0.0)
+        for light, u in zip(lights, samples, strict=True):
+            ds, w_light = light.sample_direction(si, u, glossy)
+            cos_l = dr.dot(nf, ds.d)
+            lit = glossy & (ds.pdf > 0) & (cos_l > 0) & (dr.max(w_light) > 0)
+            s, n_rays = self._transmittance(scene, si, ds.p, lit)
+            rays += n_rays
+            r_l = 2.0 * cos_l * nf - ds.d
+            cos_rv = dr.dot(r_l, v)
+            # select: 0^0 would be NaN in Dr.Jit's exp2/log2 power
+            phong = dr.select(cos_rv > 0, dr.power(cos_rv, p), 0.0)
+            if self.consistent:
+                f = (kd * dr.inv_pi * color
+                     + ks * (p + 2.0) * (0.5 * dr.inv_pi) * phong) * cos_l
+            else:
+                f = (kd * color * cos_l + ks * phong) * dr.inv_pi
+            local += dr.select(lit, s * w_light * f, 0.0)
+        return local, rays
+
+    def _shade(self, scene, lights, si, ray, beta, depth, shade, samples):
+        """Local shading and the two children of the hits ``shade``.
+
+        Returns (local radiance, shadow rays traced, facing normal, reflected ray,
+        refracted ray, their accumulated weights, whether each is traced).
+        """
+        (ka, kd, ks, p, kr, kt, ior, fresnel, color, n) = dr.dispatch(
+            dr.select(shade, si.bsdf(), mi.BSDFPtr(None)), _fetch_attributes, si, shade)
+        v = -ray.d
+        nf = dr.select(dr.dot(n, v) < 0, -n, n)  # two-sided shading
+
+        local = mi.Color3f(0.0)
+        if not self.consistent:
+            local += ka * self.m_ambient * color
+        # Pure mirrors and dielectrics (the water) have no direct term: no shadow ray,
+        # and a packet without such hits skips the light sampling altogether.
+        glossy = shade & (kd + ks > 0)
+        direct, n_rays = dr.if_stmt(
+            (si, nf, v, kd, ks, p, color, glossy, samples), glossy,
+            lambda *args: self._direct(scene, lights, *args),
+            lambda *args: (mi.Color3f(0.0), mi.Float(0.0)),
+            label="whitted_direct")
+        local = dr.select(shade, local + direct, 0.0)
+
+        # Children: reflection and refraction (Snell; TIR sends kt to reflection).
+        cos_i = dr.dot(v, n)
+        f_r, cos_t, _, eta_ti = mi.fresnel(cos_i, ior)
+        use_fresnel = fresnel > 0.5
+        spec = dr.maximum(1.0 - kd - ks, 0.0)
+        tir = f_r >= 1.0
+        w_r = dr.select(use_fresnel, spec * f_r, kr + dr.select(tir, kt, 0.0))
+        w_t = dr.select(use_fresnel, spec * (1.0 - f_r), dr.select(tir, 0.0, kt))
+        w_t *= dr.square(eta_ti)
+        d_r = ray.d - 2.0 * dr.dot(n, ray.d) * n
+        d_t = dr.normalize(n * (cos_i * eta_ti + cos_t) - v * eta_ti)
+        beta_r = beta * w_r
+        beta_t = beta * w_t
+        deeper = shade & (depth < self.max_depth)
+        live_r = deeper & (_max3(beta_r) >= self.weight_threshold)
+        live_t = deeper & (_max3(beta_t) >= self.weight_threshold) & ~tir
+        if self.consistent:
+            # As stock bumpmap (and perlin_water) do under path: a child whose side of
+            # the geometric surface disagrees with its kind (a reflection into the
+            # surface, a refraction out of it) is dropped.
+            side_v = dr.dot(v, si.n)
+            live_r &= dr.dot(d_r, si.n) * side_v > 0
+            live_t &= dr.dot(d_t, si.n) * side_v < 0
+        return (local, n_rays, nf, si.spawn_ray(d_r), si.spawn_ray(d_t), beta_r, beta_t,
+                live_r, live_t)
+
+    def _no_shade(self, si, ray, beta, depth, shade, samples):
+        """What :meth:`_shade` returns where nothing is shaded (no children)."""
+        zero = mi.Color3f(0.0)
+        no = mi.Bool(False)
+        return (zero, mi.Float(0.0), mi.Vector3f(0.0), mi.Ray3f(ray), mi.Ray3f(ray), zero, zero,
+                no, no)
+
     # -- the tree ---------------------------------------------------------------
 
     @dr.syntax
@@ -218,10 +299,7 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         lights = [e for e in scene.emitters() if env is None or e is not env]
         boat_shapes = [mi.ShapePtr(s) for s in scene.shapes() if s.id().startswith("boat")]
         want_aovs = self.aovs
-        ambient = self.m_ambient
-        threshold = self.weight_threshold
         max_depth = self.max_depth
-        inv_pi = dr.inv_pi
 
         ray = mi.Ray3f(ray)
         active = mi.Bool(active)
@@ -249,17 +327,31 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             show = mi.Bool(True) if not self.hide_emitters else ~primary
 
             if env is not None:
-                result += dr.select(escaped & show, beta * env.eval(si, escaped & show), 0.0)
+                # Conditional, not masked: packets without escaped rays skip the lookup.
+                sky = escaped & show
+                result += dr.if_stmt((si, sky, beta), sky,
+                                     lambda si, sky, beta: beta * env.eval(si, sky),
+                                     lambda si, sky, beta: mi.Color3f(0.0),
+                                     label="whitted_sky")
             emitter = si.emitter(scene, hit)
             emissive = hit & (emitter != None)  # noqa: E711 (pointer comparison, per lane)
             result += dr.select(emissive & show,
                                 beta * emitter.eval(si, emissive & show), 0.0)
             shade = hit & ~emissive
 
-            (ka, kd, ks, p, kr, kt, ior, fresnel, color, n) = dr.dispatch(
-                dr.select(shade, si.bsdf(), mi.BSDFPtr(None)), _fetch_attributes, si, shade)
-            v = -ray.d
-            nf = dr.select(dr.dot(n, v) < 0, -n, n)  # two-sided shading
+            # The shading of the hits runs inside a symbolic conditional: in the LLVM
+            # backend a SIMD packet whose lanes all escaped (the sky, the refracted rays
+            # that leave the water downwards) branches over it instead of executing it
+            # masked. The light samples are drawn here, outside it, in the original order.
+            samples = [sampler.next_2d(shade) for _ in lights]
+            (local, n_rays, nf, ray_r, ray_t, beta_r, beta_t, live_r, live_t) = dr.if_stmt(
+                (si, ray, beta, depth, shade, samples), shade,
+                lambda *args: self._shade(scene, lights, *args),
+                lambda *args: self._no_shade(*args),
+                label="whitted_shade")
+            result += beta * local
+            if self.count_rays:
+                rays += n_rays
 
             if want_aovs:
                 first = primary & hit
@@ -270,55 +362,8 @@ class WhittedIntegrator(mi.SamplingIntegrator):
                     is_boat |= si.shape == ptr
                 aov_boat = dr.select(first & is_boat, 1.0, aov_boat)
 
-            local = mi.Color3f(0.0)
-            if not self.consistent:
-                local += ka * ambient * color
-            # Pure mirrors and dielectrics (the water) have no direct term: no shadow ray.
-            glossy = shade & (kd + ks > 0)
-            for light in lights:
-                ds, w_light = light.sample_direction(si, sampler.next_2d(glossy), glossy)
-                cos_l = dr.dot(nf, ds.d)
-                lit = glossy & (ds.pdf > 0) & (cos_l > 0) & (dr.max(w_light) > 0)
-                s, n_rays = self._transmittance(scene, si, ds.p, lit)
-                if self.count_rays:
-                    rays += n_rays
-                r_l = 2.0 * cos_l * nf - ds.d
-                cos_rv = dr.dot(r_l, v)
-                # select: 0^0 would be NaN in Dr.Jit's exp2/log2 power
-                phong = dr.select(cos_rv > 0, dr.power(cos_rv, p), 0.0)
-                if self.consistent:
-                    f = (kd * inv_pi * color
-                         + ks * (p + 2.0) * (0.5 * inv_pi) * phong) * cos_l
-                else:
-                    f = (kd * color * cos_l + ks * phong) * inv_pi
-                local += dr.select(lit, s * w_light * f, 0.0)
-            result += dr.select(shade, beta * local, 0.0)
-
-            # Children: reflection and refraction (Snell; TIR sends kt to reflection).
-            cos_i = dr.dot(v, n)
-            f_r, cos_t, _, eta_ti = mi.fresnel(cos_i, ior)
-            use_fresnel = fresnel > 0.5
-            spec = dr.maximum(1.0 - kd - ks, 0.0)
-            tir = f_r >= 1.0
-            w_r = dr.select(use_fresnel, spec * f_r, kr + dr.select(tir, kt, 0.0))
-            w_t = dr.select(use_fresnel, spec * (1.0 - f_r), dr.select(tir, 0.0, kt))
-            w_t *= dr.square(eta_ti)
-            d_r = ray.d - 2.0 * dr.dot(n, ray.d) * n
-            d_t = dr.normalize(n * (cos_i * eta_ti + cos_t) - v * eta_ti)
-            beta_r = beta * w_r
-            beta_t = beta * w_t
-            deeper = shade & (depth < max_depth)
             m_r = _max3(beta_r)
             m_t = _max3(beta_t)
-            live_r = deeper & (m_r >= threshold)
-            live_t = deeper & (m_t >= threshold) & ~tir
-            if self.consistent:
-                # As stock bumpmap (and perlin_water) do under path: a child whose side of
-                # the geometric surface disagrees with its kind (a reflection into the
-                # surface, a refraction out of it) is dropped.
-                side_v = dr.dot(v, si.n)
-                live_r &= dr.dot(d_r, si.n) * side_v > 0
-                live_t &= dr.dot(d_t, si.n) * side_v < 0
             both = live_r & live_t
             park = both & ~pend_valid
             # Follow the heavier child; park the other, or choose at random if the slot is taken.
@@ -327,8 +372,6 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             u = sampler.next_1d(choose)
             follow_r = dr.select(choose, u < p_r, dr.select(both, m_r >= m_t, live_r))
             scale = dr.select(choose, dr.select(follow_r, dr.rcp(p_r), dr.rcp(1.0 - p_r)), 1.0)
-            ray_r = si.spawn_ray(d_r)
-            ray_t = si.spawn_ray(d_t)
             pend_o = dr.select(park, dr.select(follow_r, ray_t.o, ray_r.o), pend_o)
             pend_d = dr.select(park, dr.select(follow_r, ray_t.d, ray_r.d), pend_d)
             pend_w = dr.select(park, dr.select(follow_r, beta_t, beta_r), pend_w)
