@@ -79,9 +79,13 @@ def _passes(width: int, height: int, spp: int) -> list[int]:
     return [base + (1 if i < extra else 0) for i in range(count)]
 
 
-def _bands(width: int, height: int) -> list[tuple[int, int]]:
-    """(first row, row count) of the bands an image is rendered in."""
-    rows = max(1, min(height, MAX_LANES // max(1, width)))
+def _bands(width: int, height: int, spp: int) -> list[tuple[int, int]]:
+    """(first row, row count) of the bands an image is rendered in.
+
+    Bands keep all of a pixel's samples in one wavefront (so the sampler's
+    stratification holds); only a row wider than MAX_LANES / spp needs passes.
+    """
+    rows = max(1, min(height, MAX_LANES // max(1, width * spp)))
     return [(y, min(rows, height - y)) for y in range(0, height, rows)]
 
 
@@ -147,22 +151,21 @@ class Renderer:
     def _render_channels(self, integrator, seed: int, spp: int) -> dict[str, np.ndarray]:
         """Every film channel by name (R, G, B and the AOVs), in bands and passes."""
         r = self.scene.render
+        names = ["R", "G", "B", *(integrator or self.mi_scene.integrator()).aov_names()]
         bands = []
-        names: list[str] = []
-        for first_row, rows in _bands(r.width, r.height):
+        for first_row, rows in _bands(r.width, r.height, spp):
             sensor = self._sensor(first_row, rows)
             total = None
             for index, count in enumerate(_passes(r.width, rows, spp)):
                 # Seeds of passes are spread so no two passes share a sequence.
                 pass_seed = (seed + 7919 * index) % (2**31)
-                self.mi.render(self.mi_scene, sensor=sensor, integrator=integrator,
-                               seed=pass_seed, spp=count)
-                bitmap = sensor.film().bitmap()
-                names = [channel.name for channel in bitmap.struct_()]
-                image = np.array(bitmap, dtype=np.float64) * count
+                image = self.mi.render(self.mi_scene, sensor=sensor, integrator=integrator,
+                                       seed=pass_seed, spp=count) * count
                 total = image if total is None else total + image
-            bands.append(total / spp)
+            bands.append(np.array(total / spp, dtype=np.float64))
         data = np.concatenate(bands, axis=0)
+        if data.shape[-1] != len(names):
+            raise RuntimeError(f"film has {data.shape[-1]} channels, expected {names}")
         return {name: data[..., i] for i, name in enumerate(names)}
 
     def update(self, scene: Scene) -> None:

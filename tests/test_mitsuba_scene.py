@@ -86,14 +86,16 @@ def test_same_seed_same_image_and_another_seed_another(mi):
     assert not np.array_equal(first, renderer.render(seed=4).image)
 
 
-def test_passes_and_bands_render_the_same_picture(mi, monkeypatch):
+@pytest.mark.parametrize("max_lanes", [40 * 16 * 6, 40 * 12],
+                         ids=["bands of 6 rows", "one-row bands in passes of 12 + 4 spp"])
+def test_passes_and_bands_render_the_same_picture(mi, monkeypatch, max_lanes):
     # Looking east, away from the low western sun: no glitter, so the means are stable.
     scene = apply_overrides(default_scene(), {**TINY, "render.spp": 16,
                                               "camera.direction": [0.0, -0.05, 1.0]})
     whole = Renderer(scene).render().image
     from oceanboat import rendering as render_module
 
-    monkeypatch.setattr(render_module, "MAX_LANES", 40 * 6 * 2)  # bands of 6 rows, 2 spp
+    monkeypatch.setattr(render_module, "MAX_LANES", max_lanes)
     split = Renderer(scene).render().image
     assert split.shape == whole.shape
     # Independent samples: each row's mean agrees within noise (rows keep their place).
