@@ -75,7 +75,7 @@ def run_bench(out_dir: str | Path, quick: bool = False, progress: bool = True) -
     from oceanboat.outputs import atomic_write_bytes
 
     sizes = QUICK_SIZES if quick else SIZES
-    spp = 4 if quick else 16
+    spp = 8 if quick else 16
     jobs = [(w, h, textured) for textured in (False, True) for (w, h) in sizes]
     rows = [time_render(w, h, spp, textured)
             for w, h, textured in tqdm(jobs, desc="bench", disable=not progress)]

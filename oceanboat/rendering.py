@@ -85,7 +85,8 @@ def _bands(width: int, height: int, spp: int) -> list[tuple[int, int]]:
     Bands keep all of a pixel's samples in one wavefront (so the sampler's
     stratification holds); only a row wider than MAX_LANES / spp needs passes.
     """
-    rows = max(1, min(height, MAX_LANES // max(1, width * spp)))
+    most_rows = max(1, min(height, MAX_LANES // max(1, width * spp)))
+    rows = math.ceil(height / math.ceil(height / most_rows))  # bands of equal size
     return [(y, min(rows, height - y)) for y in range(0, height, rows)]
 
 
@@ -109,6 +110,7 @@ class Renderer:
         self.mi_scene = self.mi.load_dict(ms.to_mitsuba_dict(scene, self.mi, self._light),
                                           optimize=False)
         self.params = self.mi.traverse(self.mi_scene)
+        self._band_sensors: dict = {}  # crop sensors of the bands, by (row, rows, camera)
         # Under `path`, the AOVs come from a Whitted pass: the same geometry, and the
         # water's bumped normal (which Mitsuba's own `aov` integrator cannot see).
         self._aov_integrator = None
@@ -121,10 +123,15 @@ class Renderer:
         r = self.scene.render
         if rows == r.height:
             return self.mi_scene.sensors()[0]
-        sensor = ms.sensor_dict(self.mi, self.scene)
-        sensor["film"].update({"crop_offset_x": 0, "crop_offset_y": first_row,
-                               "crop_width": r.width, "crop_height": rows})
-        return self.mi.load_dict(sensor)
+        key = (first_row, rows, self.scene.camera)
+        if key not in self._band_sensors:
+            sensor = ms.sensor_dict(self.mi, self.scene)
+            sensor["film"].update({"crop_offset_x": 0, "crop_offset_y": first_row,
+                                   "crop_width": r.width, "crop_height": rows})
+            self._band_sensors = {k: v for k, v in self._band_sensors.items()
+                                  if k[2] == self.scene.camera}
+            self._band_sensors[key] = self.mi.load_dict(sensor)
+        return self._band_sensors[key]
 
     def render(self, seed: int | None = None, spp: int | None = None) -> RenderResult:
         """Render the current scene.

@@ -23,7 +23,7 @@ def test_tiny_bench_writes_json_and_plot(mi, tmp_path, monkeypatch):
     monkeypatch.setattr(bench, "QUICK_SIZES", ((32, 18), (64, 36), (96, 54)))
     result = bench.run_bench(tmp_path, quick=True, progress=False)
     saved = json.loads((tmp_path / "bench.json").read_text())
-    assert len(saved["rows"]) == 6 and saved["spp"] == 4
+    assert len(saved["rows"]) == 6 and saved["spp"] == 8
     assert {r["textured"] for r in saved["rows"]} == {False, True}
     assert all(r["seconds"] > 0 for r in saved["rows"])
     assert np.isfinite(result["texture_overhead"])
