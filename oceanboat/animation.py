@@ -234,7 +234,8 @@ def write_frame(out_dir, index: int, n_frames: int, radiance: np.ndarray,
     """Write one frame's radiance (H×W×3, linear) as its sRGB PNG, atomically."""
     from oceanboat.outputs import save_png
 
-    return save_png(frame_path(out_dir, index, "png", frame_digits(n_frames)), radiance, exposure)
+    return save_png(frame_path(out_dir, index, "png", frame_digits(n_frames)), radiance, exposure,
+                    compress_level=1)
 
 
 # ------------------------------------------------------------ rendering

@@ -7,6 +7,7 @@ half-written file and never destroys an earlier output.
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import tempfile
@@ -55,18 +56,25 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
     atomic_write(Path(path), lambda tmp: tmp.write_bytes(data))
 
 
+#: Display value above which highlights are compressed instead of clipped.
+KNEE = 0.8
+#: Entries of the display → 8-bit sRGB lookup table (steps of 1.5·10⁻⁵).
+LUT_SIZE = 1 << 16
+
+
 def display_rgb(radiance: np.ndarray, exposure: float = 0.0) -> np.ndarray:
-    """Linear radiance (kW m⁻² sr⁻¹) → display-referred linear RGB in [0, 1].
+    """Linear radiance (kW m⁻² sr⁻¹) → display-referred linear RGB in [0, 1] (float32).
 
     The scale is π · 2^exposure, so a white Lambert surface under 1 kW m⁻²
-    shows as 1.0; highlights are compressed smoothly above 0.8 rather than
-    clipped, so the sun's glitter keeps its shape.
+    shows as 1.0; highlights are compressed smoothly above :data:`KNEE`
+    rather than clipped, so the sun's glitter keeps its shape.
     """
-    x = np.nan_to_num(np.asarray(radiance, dtype=np.float64), nan=0.0, posinf=1e6, neginf=0.0)
-    x = np.maximum(x, 0.0) * (np.pi * 2.0 ** exposure)
-    knee = 0.8
-    over = np.maximum(x - knee, 0.0)
-    return np.where(x > knee, knee + (1.0 - knee) * (1.0 - np.exp(-over / (1.0 - knee))), x)
+    x = np.nan_to_num(np.asarray(radiance, dtype=np.float32), nan=0.0, posinf=1e6, neginf=0.0)
+    x = np.maximum(x, 0.0) * np.float32(np.pi * 2.0 ** exposure)
+    over = x > KNEE
+    if over.any():
+        x[over] = KNEE + (1.0 - KNEE) * (1.0 - np.exp(-(x[over] - KNEE) / (1.0 - KNEE)))
+    return x
 
 
 def srgb_encode(linear: np.ndarray) -> np.ndarray:
@@ -75,17 +83,36 @@ def srgb_encode(linear: np.ndarray) -> np.ndarray:
     return np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1.0 / 2.4) - 0.055)
 
 
+@functools.lru_cache(maxsize=1)
+def _srgb8_table() -> np.ndarray:
+    levels = np.linspace(0.0, 1.0, LUT_SIZE)
+    return np.round(srgb_encode(levels) * 255.0).astype(np.uint8)
+
+
 def to_srgb8(radiance: np.ndarray, exposure: float = 0.0) -> np.ndarray:
-    """Radiance → 8-bit sRGB image of shape (height, width, 3)."""
-    return np.round(srgb_encode(display_rgb(radiance, exposure)[..., :3]) * 255.0).astype(np.uint8)
+    """Radiance → 8-bit sRGB image of shape (height, width, 3).
+
+    Through a lookup table over the display value: as exact as the 8-bit
+    output (the table's step is far below one level), and fast enough for
+    every animation frame.
+    """
+    shown = display_rgb(np.asarray(radiance)[..., :3], exposure)
+    index = np.rint(shown * np.float32(LUT_SIZE - 1)).astype(np.int32)
+    return _srgb8_table()[index]
 
 
-def save_png(path: str | Path, radiance: np.ndarray, exposure: float = 0.0) -> Path:
-    """Write ``radiance`` (H×W×3, linear) as an sRGB PNG, atomically."""
+def save_png(path: str | Path, radiance: np.ndarray, exposure: float = 0.0,
+             compress_level: int = 6) -> Path:
+    """Write ``radiance`` (H×W×3, linear) as an sRGB PNG, atomically.
+
+    ``compress_level`` is zlib's 0–9: animation frames, read once into a
+    video, use a fast 1 (files about 12 % larger, four times faster).
+    """
     from PIL import Image
 
     pixels = to_srgb8(radiance, exposure)
-    atomic_write(Path(path), lambda tmp: Image.fromarray(pixels, "RGB").save(tmp, format="PNG"))
+    atomic_write(Path(path), lambda tmp: Image.fromarray(pixels, "RGB").save(
+        tmp, format="PNG", compress_level=compress_level))
     return Path(path)
 
 
