@@ -27,11 +27,5 @@ def register() -> None:
     if variant is None or variant in _registered:
         return
     for name in _PLUGIN_MODULES:
-        try:
-            module = importlib.import_module(f"{__name__}.{name}")
-        except ModuleNotFoundError as error:
-            if error.name == f"{__name__}.{name}":
-                continue  # plugin not written yet
-            raise
-        module.register()
+        importlib.import_module(f"{__name__}.{name}").register()
     _registered.add(variant)
