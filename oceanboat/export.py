@@ -27,16 +27,22 @@ which is what ``perlin_water`` shows there too. Tiling one bitmap
 (``wrap_mode = repeat``) was rejected: the noise is not periodic and a
 repeated tile shows as a grid, and one rectangle a million metres wide has
 no float32 uv precision left for centimetre waves. Each ring is a mesh whose
-uv maps its bitmap onto the world (u along +x, v along +z), with stock
-``bumpmap`` (height texture raw, ``scale`` 1, bilinear) around stock
-``dielectric`` (``int_ior`` = water.ior, ``ext_ior`` = 1). With that uv,
-bumpmap's normal is normalize(−a ∂H/∂x, 1, −a ∂H/∂z), the plugin's.
+uv maps its bitmap onto the world (u along +x, v along +z), so its shading
+frame is (s, t, n) = (+x, −z, +y). By default (``water_map="normalmap"``)
+the bitmap holds the plugin's own normal normalize(−Σ w_i ∂n_i/∂x, 1,
+−Σ w_i ∂n_i/∂z) per texel (:func:`water_slope`, in that frame, encoded
+(n + 1)/2) under stock ``normalmap`` around stock ``dielectric``
+(``int_ior`` = water.ior, ``ext_ior`` = 1). ``water_map="bumpmap"`` bakes the
+height a·H with fading (:func:`water_height`) for stock ``bumpmap`` instead;
+bumpmap differentiates that height, so it adds the fade weights' own
+gradient n_i·∇w_i, which the plugin (weights constant per ray) lacks: 10–30 %
+rms slope error 14–25 m from the camera in the default scene, 6× the noise
+there at 128×72 (normalmap: 8–10 %, from bilinear interpolation, 1.8×).
 
-Limits: the bilinear bitmap gives the gradient of the piecewise-bilinear
-interpolant (finite differences over one texel) rather than the analytic
-one; the fading is baked for camera rays (rays reflected off the boat see
-the camera's fading); the fading weights' own gradient enters bumpmap's
-finite differences (small: they vary over tens of metres).
+Limits: bilinear interpolation between texels; the fading is baked for
+camera rays (rays reflected off the boat see the camera's fading); stock
+``normalmap``/``bumpmap`` lack the plugin's extra rejection of samples whose
+wi lies below the perturbed normal (measured: 0.1 % of camera rays 14–25 m).
 
 **Boat materials.** ``whitted_material`` (kd Lambert, ks normalised Phong
 lobe, kr mirror, kt transmission) becomes nested stock ``blendbsdf``\\ s of
@@ -66,10 +72,13 @@ import numpy as np
 
 from oceanboat import mitsuba_scene as ms
 from oceanboat import outputs
+from oceanboat.errors import ParameterError
 from oceanboat.noise import octave_lattices, octave_noise
 from oceanboat.scene import Scene
 from oceanboat.water import FADE_END, FADE_START, octave_drift
 
+#: Stock adapters the water rings can use (see the module docstring).
+WATER_MAPS = ("normalmap", "bumpmap")
 #: Texels per side of a ring bitmap: limits.
 RING_RESOLUTION = (64, 2048)
 #: Most rings (the last ends at R₀·2^(MAX_RINGS−1)).
@@ -80,21 +89,8 @@ RING0_MIN, RING0_PER_HEIGHT = 4.0, 4.0
 
 # -- the water's height field -------------------------------------------------------------------
 
-def water_height(water: dict, x: np.ndarray, z: np.ndarray, camera=None) -> np.ndarray:
-    """The height [m] y = Σ_i a·p^i·fade_i·n_i(x, z) of ``perlin_water`` at world (x, z).
-
-    Parameters
-    ----------
-    water
-        The ``perlin_water`` dict (:func:`oceanboat.mitsuba_scene.water_bsdf`).
-    x, z
-        World coordinates [m] (north, east), arrays of one shape.
-    camera
-        Camera position (x, y, z) [m] for the far-field fading of camera rays
-        (footprint = distance² · footprint_per_metre / |camera height|); None:
-        no fading.
-    """
-
+def _octave_terms(water: dict, x, z, camera):
+    """(lattices, origin, x, z, per-octave weights a·p^i·fade_i) as the plugin has them."""
     stretch = (water["stretch_along"], water["stretch_across"])
     drift = octave_drift(water["time"], octaves=water["octaves"], frequency=water["frequency"],
                          stretch=stretch)
@@ -111,15 +107,52 @@ def water_height(water: dict, x: np.ndarray, z: np.ndarray, camera=None) -> np.n
         dist = np.sqrt((x - cx) ** 2 + cy * cy + (z - cz) ** 2)
         # As the plugin: si.t · footprint_per_metre / max(|cos θ|, MIN_COS), cos θ = |y_cam|/t.
         footprint = dist * water["footprint_per_metre"] / np.maximum(abs(cy) / dist, 1e-4)
-    total = np.zeros_like(footprint)
+    weights = []
     for lat in lattices:
         t = np.clip((footprint * lat.wavenumber - FADE_START) / (FADE_END - FADE_START), 0, 1)
-        weight = water["amplitude"] * lat.weight * (1.0 - t * t * (3.0 - 2.0 * t))
-        if not np.any(weight > 0):
-            continue
-        total += weight * octave_noise(lat, x - origin[0], z - origin[1], kind=water["noise"],
-                                       smoothing=water["smoothing"])
+        weights.append(water["amplitude"] * lat.weight * (1.0 - t * t * (3.0 - 2.0 * t)))
+    return lattices, origin, x, z, weights
+
+
+def water_height(water: dict, x: np.ndarray, z: np.ndarray, camera=None) -> np.ndarray:
+    """The height [m] y = Σ_i a·p^i·fade_i·n_i(x, z) of ``perlin_water`` at world (x, z).
+
+    Parameters
+    ----------
+    water
+        The ``perlin_water`` dict (:func:`oceanboat.mitsuba_scene.water_bsdf`).
+    x, z
+        World coordinates [m] (north, east), arrays of one shape.
+    camera
+        Camera position (x, y, z) [m] for the far-field fading of camera rays
+        (footprint = distance² · footprint_per_metre / |camera height|); None:
+        no fading.
+    """
+    lattices, origin, x, z, weights = _octave_terms(water, x, z, camera)
+    total = np.zeros_like(weights[0])
+    for lat, weight in zip(lattices, weights):
+        if np.any(weight > 0):
+            total += weight * octave_noise(lat, x - origin[0], z - origin[1], kind=water["noise"],
+                                           smoothing=water["smoothing"])
     return total
+
+
+def water_slope(water: dict, x: np.ndarray, z: np.ndarray, camera=None):
+    """The plugin's slope (Σ_i w_i ∂n_i/∂x, Σ_i w_i ∂n_i/∂z) (dimensionless) at world (x, z).
+
+    Unlike the gradient of :func:`water_height` with fading, this leaves out
+    the fade weights' own gradient n_i·∇w_i, as ``perlin_water`` does (its
+    weights are per-ray constants). Parameters as :func:`water_height`.
+    """
+    lattices, origin, x, z, weights = _octave_terms(water, x, z, camera)
+    gx, gz = np.zeros_like(weights[0]), np.zeros_like(weights[0])
+    for lat, weight in zip(lattices, weights):
+        if np.any(weight > 0):
+            _, dx, dz = octave_noise(lat, x - origin[0], z - origin[1], kind=water["noise"],
+                                     smoothing=water["smoothing"], gradient=True)
+            gx += weight * dx
+            gz += weight * dz
+    return gx, gz
 
 
 def fade_distance(water: dict, camera_height: float) -> float:
@@ -346,7 +379,7 @@ def _sensor_xml(root, mi, scene: Scene) -> None:
     _el(film, "rfilter", type="box")
 
 
-def _water_xml(root, mi, scene: Scene, out: Path) -> None:
+def _water_xml(root, mi, scene: Scene, out: Path, water_map: str) -> None:
     water = ms.water_bsdf(scene)
     cx, cy, cz = (float(c) for c in scene.camera.position)
     radii, n = ring_layout(scene, water)
@@ -355,9 +388,6 @@ def _water_xml(root, mi, scene: Scene, out: Path) -> None:
         texel = 2.0 * outer / n
         centres = (np.arange(n) + 0.5) * texel - outer
         zz, xx = np.meshgrid(cz + centres, cx + centres, indexing="ij")  # row = v = z
-        height = water_height(water, xx, zz, camera=(cx, cy, cz))
-        tex_name = f"textures/water_height_{k}.exr"
-        _save_bitmap(mi, out / tex_name, height[..., None])
         vertices, faces = _square_ring(cx, cz, inner, outer)
         uv = np.column_stack([(vertices[:, 0] - (cx - outer)) / (2.0 * outer),
                               (vertices[:, 2] - (cz - outer)) / (2.0 * outer)])
@@ -366,14 +396,30 @@ def _water_xml(root, mi, scene: Scene, out: Path) -> None:
         shape = _el(root, "shape", type="ply", id=f"water_ring_{k}")
         _el(shape, "string", name="filename", value=mesh_name)
         _el(shape, "boolean", name="face_normals", value="true")
-        bump = _el(shape, "bsdf", type="bumpmap")
-        tex = _el(bump, "texture", type="bitmap", name="height")
+        if water_map == "bumpmap":
+            height = water_height(water, xx, zz, camera=(cx, cy, cz))
+            tex_name = f"textures/water_height_{k}.exr"
+            _save_bitmap(mi, out / tex_name, height[..., None])
+            adapter = _el(shape, "bsdf", type="bumpmap")
+            tex = _el(adapter, "texture", type="bitmap", name="height")
+        else:
+            gx, gz = water_slope(water, xx, zz, camera=(cx, cy, cz))
+            normal = np.stack([-gx, np.ones_like(gx), -gz], axis=-1)
+            normal /= np.linalg.norm(normal, axis=-1, keepdims=True)
+            # normalmap's values are in the ring's shading frame: s = dp_du = +x,
+            # t = n × s = −z, n = +y (measured on these meshes), encoded (n + 1)/2.
+            local = np.stack([normal[..., 0], -normal[..., 2], normal[..., 1]], axis=-1)
+            tex_name = f"textures/water_normal_{k}.exr"
+            _save_bitmap(mi, out / tex_name, 0.5 * (local + 1.0))
+            adapter = _el(shape, "bsdf", type="normalmap")
+            tex = _el(adapter, "texture", type="bitmap", name="normalmap")
         _el(tex, "string", name="filename", value=tex_name)
         _el(tex, "boolean", name="raw", value="true")
         _el(tex, "string", name="filter_type", value="bilinear")
         _el(tex, "string", name="wrap_mode", value="clamp")
-        _el(bump, "float", name="scale", value="1.0")
-        _dielectric(bump, scene.water.ior)
+        if water_map == "bumpmap":
+            _el(adapter, "float", name="scale", value="1.0")
+        _dielectric(adapter, scene.water.ior)
         inner = outer
     half = max(ms.WATER_MIN_HALF_SIZE, ms.WATER_SIZE_PER_HEIGHT * abs(cy))
     vertices, faces = _far_field(cx, cz, inner, half)
@@ -397,7 +443,7 @@ def _copy_texture(path, out: Path, name: str) -> str:
     return target
 
 
-def export_scene(scene: Scene, out_dir: str | Path) -> Path:
+def export_scene(scene: Scene, out_dir: str | Path, *, water_map: str = "normalmap") -> Path:
     """Write ``scene`` as Mitsuba 3 XML with its meshes and bitmaps (see the module docstring).
 
     Parameters
@@ -408,6 +454,10 @@ def export_scene(scene: Scene, out_dir: str | Path) -> Path:
     out_dir
         Output folder (created); every file is written atomically, the XML
         last, so a ``scene.xml`` always refers to complete files.
+    water_map
+        ``"normalmap"`` (default): the rings carry the plugin's normals, baked,
+        under stock ``normalmap``; ``"bumpmap"``: the baked height a·H under
+        stock ``bumpmap`` (differs near the camera, see the module docstring).
 
     Returns
     -------
@@ -415,6 +465,8 @@ def export_scene(scene: Scene, out_dir: str | Path) -> Path:
     """
     from oceanboat.runtime import load_mitsuba
 
+    if water_map not in WATER_MAPS:
+        raise ParameterError("export.water_map", water_map, "choice", choices=", ".join(WATER_MAPS))
     mi = load_mitsuba(scene.render.variant)
     out = Path(out_dir)
     light = ms.lighting(scene, mi)
@@ -432,7 +484,7 @@ def export_scene(scene: Scene, out_dir: str | Path) -> Path:
     emitter = _el(sun, "emitter", type="area")
     _rgb(emitter, "radiance", ms._visible_sun_radiance(light))
 
-    _water_xml(root, mi, scene, out)
+    _water_xml(root, mi, scene, out, water_map)
 
     b = scene.boat
     meshes = ms.boat_meshes(scene)

@@ -25,6 +25,10 @@ SPP = 32
 NOISE_FACTOR, SLACK = 1.3, 0.01
 #: Tolerance on the mean displayed value of the whole image (relative).
 MEAN_RTOL = 0.03
+#: Near-field water (bottom sixth of the image, ~14–20 m, where the plugin's
+#: fading is under way): difference ≤ NEAR_FACTOR × noise there. Measured at
+#: 64×36, 32 spp: normalmap 0.0091 vs noise 0.0082; the old bumpmap bake 0.0184.
+NEAR_FACTOR = 1.5
 
 STOCK = textwrap.dedent("""
     import sys
@@ -78,7 +82,7 @@ def test_xml_is_well_formed_with_relative_paths(exported):
     for name in names:
         assert not os.path.isabs(name) and (path.parent / name).is_file()
     types = {e.get("type") for e in root.iter("bsdf")}
-    assert {"bumpmap", "dielectric", "blendbsdf", "roughconductor", "diffuse"} <= types
+    assert {"normalmap", "dielectric", "blendbsdf", "roughconductor", "diffuse"} <= types
     assert not list(path.parent.rglob(".*"))
 
 
@@ -107,3 +111,37 @@ def test_stock_mitsuba_renders_the_export_like_oceanboat_path(mi, exported, tmp_
     noise = np.mean(np.abs(shown["a"] - shown["b"]))
     difference = np.mean(np.abs(shown["stock"] - shown["a"]))
     assert difference <= NOISE_FACTOR * noise + SLACK, (difference, noise)
+    rows = slice(5 * scene.render.height // 6, None)
+    near_noise = np.mean(np.abs(shown["a"] - shown["b"])[rows])
+    near = np.mean(np.abs(shown["stock"] - shown["a"])[rows])
+    assert near <= NEAR_FACTOR * near_noise, (near, near_noise)
+
+
+def test_baked_slope_matches_the_plugin_with_fading_for_camera_rays(mi):
+    """export.water_slope = perlin_water's faded slope at camera-ray hits (si.t, cos θ)."""
+    import drjit as dr
+
+    scene = apply_overrides(default_scene(), SIZE)
+    water = ms.water_bsdf(scene)
+    bsdf = mi.load_dict(water)
+    cam = np.array(scene.camera.position, dtype=float)
+    rng = np.random.default_rng(5)
+    r, phi = rng.uniform(8.0, 30.0, 400), rng.uniform(0.0, 2 * np.pi, 400)
+    x, z = cam[0] + r * np.cos(phi), cam[2] + r * np.sin(phi)
+    t = np.sqrt(r * r + cam[1] ** 2)
+    si = dr.zeros(mi.SurfaceInteraction3f, 400)
+    si.p = mi.Point3f(x.astype(np.float32), 0.0, z.astype(np.float32))
+    si.t = mi.Float(t.astype(np.float32))
+    si.wi = mi.Vector3f(0.0, np.sqrt(1 - (cam[1] / t) ** 2), cam[1] / t)
+    gx, gz = (np.array(g) for g in bsdf.height_gradient(si))
+    hx, hz = export.water_slope(water, x, z, camera=cam)
+    scale = np.sqrt(np.mean(gx ** 2 + gz ** 2))
+    assert scale > 0.01  # the fade has left octaves to compare
+    assert np.sqrt(np.mean((gx - hx) ** 2 + (gz - hz) ** 2)) < 0.01 * scale
+
+
+def test_export_rejects_an_unknown_water_map(mi, tmp_path):
+    from oceanboat.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="water_map"):
+        export.export_scene(default_scene(), tmp_path, water_map="displacement")
