@@ -130,7 +130,7 @@ def water_height(water: dict, x: np.ndarray, z: np.ndarray, camera=None) -> np.n
     """
     lattices, origin, x, z, weights = _octave_terms(water, x, z, camera)
     total = np.zeros_like(weights[0])
-    for lat, weight in zip(lattices, weights):
+    for lat, weight in zip(lattices, weights, strict=True):
         if np.any(weight > 0):
             total += weight * octave_noise(lat, x - origin[0], z - origin[1], kind=water["noise"],
                                            smoothing=water["smoothing"])
@@ -146,7 +146,7 @@ def water_slope(water: dict, x: np.ndarray, z: np.ndarray, camera=None):
     """
     lattices, origin, x, z, weights = _octave_terms(water, x, z, camera)
     gx, gz = np.zeros_like(weights[0]), np.zeros_like(weights[0])
-    for lat, weight in zip(lattices, weights):
+    for lat, weight in zip(lattices, weights, strict=True):
         if np.any(weight > 0):
             _, dx, dz = octave_noise(lat, x - origin[0], z - origin[1], kind=water["noise"],
                                      smoothing=water["smoothing"], gradient=True)
