@@ -115,7 +115,12 @@ def _sunsky_radiance(scene: Scene, directions: np.ndarray, sun_direction: np.nda
     luminance = np.array([0.2126, 0.7152, 0.0722])
     own_sun = float(luminance @ evaluate(sun_only, sun_direction[None, :])[0])
     scale = float(luminance @ sun_rgb_radiance) / own_sun if own_sun > 0.0 else 0.0
-    return evaluate(sky_only, directions).reshape(directions.shape) * scale
+    # Below the horizon Hosek-Wilkie is black; the band the map keeps above the
+    # deep water must show the horizon's colour, as the gradient sky does.
+    above = directions.copy()
+    above[..., 1] = np.maximum(above[..., 1], 1e-3)
+    above /= np.linalg.norm(above, axis=-1, keepdims=True)
+    return evaluate(sky_only, above).reshape(directions.shape) * scale
 
 
 def lighting(scene: Scene, mi: ModuleType | None = None) -> Lighting:

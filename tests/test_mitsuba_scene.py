@@ -100,3 +100,16 @@ def test_passes_and_bands_render_the_same_picture(mi, monkeypatch, max_lanes):
     assert split.shape == whole.shape
     # Independent samples: each row's mean agrees within noise (rows keep their place).
     np.testing.assert_allclose(split.mean(axis=(1, 2)), whole.mean(axis=(1, 2)), rtol=0.15)
+
+
+@pytest.mark.parametrize("model", ["constant", "sunsky"])
+def test_no_dark_band_at_the_horizon_of_the_environment(mi, model):
+    """The texels just below the horizon (above the deep water) hold the horizon's sky colour."""
+    light = ms.lighting(default_scene().replace("sky.model", model), mi)
+    directions = sky.envmap_directions(*sky.ENVMAP_SIZE)
+    y = directions[:, 0, 1]
+    above = light.environment[(y > 0) & (y < 0.01)].mean(axis=(0, 1))
+    band = light.environment[(y < 0) & (y > sky.DEEP_WATER_BELOW)].mean(axis=(0, 1))
+    assert above.sum() > 0
+    # The sky changes fast at the horizon (sunsky): within 20 %, and never black.
+    assert np.all(band >= 0.8 * above) and np.all(band <= 1.2 * above)
