@@ -161,11 +161,11 @@ def _cmd_render(args: argparse.Namespace, lang: str) -> None:
     scene = _scene(args, {"render.aovs": True} if args.aovs else None)
     result = render(scene)
     result.save(output)
-    _say(lang, "saved", path=str(output))
+    _say(lang, "saved", path=str(output.resolve()))
     if args.aovs and output.suffix.lower() == ".png":
         exr = output.with_suffix(".exr")
         result.save(exr)
-        _say(lang, "saved", path=str(exr))
+        _say(lang, "saved", path=str(exr.resolve()))
 
 
 def _cmd_validate(args: argparse.Namespace, lang: str) -> None:
