@@ -4,9 +4,10 @@ A :class:`Renderer` loads the Mitsuba scene once; :meth:`Renderer.update`
 changes it in place through ``mi.traverse`` (the boat's pose, the water's time,
 the sun, the camera), so the compiled kernels are reused from frame to frame.
 
-Memory stays bounded at large sizes: the samples of a pixel are split into
-passes of at most :data:`MAX_LANES` samples in all, and images larger than
-that are rendered in bands of rows.
+Memory stays bounded at large sizes: an image whose samples exceed
+:data:`MAX_LANES` is rendered in bands of rows, each with all of its pixels'
+samples (a row too wide for that is rendered in passes of fewer samples).
+Measured: 4096×4096 at 16 spp (268 M samples) peaks at 2.2 GB of memory.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ import numpy as np
 from oceanboat import mitsuba_scene as ms
 from oceanboat.scene import Scene
 
-#: Most samples traced at once (one Dr.Jit wavefront): about 2 GB of state.
+#: Most samples traced at once (one Dr.Jit wavefront): about 2 GB at the peak.
 MAX_LANES = 1 << 23
 
 
