@@ -37,7 +37,10 @@ height a·H with fading (:func:`water_height`) for stock ``bumpmap`` instead;
 bumpmap differentiates that height, so it adds the fade weights' own
 gradient n_i·∇w_i, which the plugin (weights constant per ray) lacks: 10–30 %
 rms slope error 14–25 m from the camera in the default scene, 6× the noise
-there at 128×72 (normalmap: 8–10 %, from bilinear interpolation, 1.8×).
+there at 128×72 (normalmap: 8–10 %, from bilinear interpolation). Both stock
+adapters are given ``use_shadowing_function = false``: their default
+bump-terminator term (Estevez et al. 2019) darkened the grazing reflections
+14–50 m away by 1.7 %, which ``perlin_water`` does not do.
 
 Limits: bilinear interpolation between texels; the fading is baked for
 camera rays (rays reflected off the boat see the camera's fading); stock
@@ -419,6 +422,11 @@ def _water_xml(root, mi, scene: Scene, out: Path, water_map: str) -> None:
         _el(tex, "string", name="wrap_mode", value="clamp")
         if water_map == "bumpmap":
             _el(adapter, "float", name="scale", value="1.0")
+        # Both adapters (3.9.1) by default multiply every sample by the bump-
+        # terminator shadowing term of Estevez et al. (2019), 2/(1 + sqrt(1 +
+        # α²tan²θ_o)) with α² = tan²θ_n/8: 1.7 % darker grazing reflections at
+        # 14–50 m here, which perlin_water does not have.
+        _el(adapter, "boolean", name="use_shadowing_function", value="false")
         _dielectric(adapter, scene.water.ior)
         inner = outer
     half = max(ms.WATER_MIN_HALF_SIZE, ms.WATER_SIZE_PER_HEIGHT * abs(cy))
