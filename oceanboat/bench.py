@@ -28,7 +28,10 @@ REPEATS = 3
 
 
 def _textures_dir() -> Path:
-    return Path(__file__).resolve().parents[1] / "scenes" / "textures"
+    """The shipped textures (``scenes/textures``, installed as ``oceanboat.scenes``)."""
+    from oceanboat.scenes import FOLDER
+
+    return FOLDER / "textures"
 
 
 def _scene(width: int, height: int, spp: int, textured: bool):
