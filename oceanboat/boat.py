@@ -21,6 +21,7 @@ imports Mitsuba: the renderer converts the meshes.
 from __future__ import annotations
 
 import copy
+import functools
 import math
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
@@ -363,6 +364,12 @@ def buoyancy_draft(dims: BoatDimensions, mass_kg: float = DEFAULT_MASS_KG,
         raise ParameterError("boat.mass", mass_kg, "number")
     if not math.isfinite(float(mass_kg)):
         raise ParameterError("boat.mass", mass_kg, "finite_number")
+    return _floating_draft(dims, float(mass_kg), rho)
+
+
+@functools.lru_cache(maxsize=64)
+def _floating_draft(dims: BoatDimensions, mass_kg: float, rho: float) -> float:
+    """:func:`buoyancy_draft` after its checks; cached, as scenes and frames repeat boats."""
     hull = build_hull(dims)
     lowest_deck = float(np.min(deck_height(dims, stations(dims))))
     most = rho * submerged_volume(hull, lowest_deck)

@@ -160,6 +160,10 @@ def _cmd_render(args: argparse.Namespace, lang: str) -> None:
     output = check_image_path(args.output)
     scene = _scene(args, {"render.aovs": True} if args.aovs else None)
     result = render(scene)
+    if result.nonfinite_pixels:
+        from oceanboat.i18n import translate
+
+        print(translate("nonfinite", lang, count=result.nonfinite_pixels), file=sys.stderr)
     result.save(output)
     _say(lang, "saved", path=str(output.resolve()))
     if args.aovs and output.suffix.lower() == ".png":

@@ -160,6 +160,12 @@ MESSAGES: dict[str, dict[str, str]] = {
         "ru": "невозможно записать {path}: {detail}",
     },
     "error_prefix": {"en": "error", "ru": "ошибка"},
+    "nonfinite": {
+        "en": "warning: {count} pixels came out NaN or infinite and were set to black (a bug: "
+              "please report it with the scene)",
+        "ru": "предупреждение: {count} пикселов получились NaN или бесконечными и стали чёрными "
+              "(это ошибка: сообщите о ней, приложив сцену)",
+    },
     "saved": {"en": "saved {path}", "ru": "сохранено: {path}"},
     "scene_ok": {"en": "{path}: the scene is valid", "ru": "{path}: сцена корректна"},
     # oceanboat.wind (motion models, polar CSV files)

@@ -40,11 +40,15 @@ class RenderResult:
         shading normal after bump mapping), ``boat.Y`` (1 on the boat, 0 elsewhere).
     scene
         The scene it shows.
+    nonfinite_pixels
+        Pixels whose radiance came out NaN or infinite (shown black); 0 for a
+        correct render.
     """
 
     image: np.ndarray
     layers: dict[str, np.ndarray] = field(default_factory=dict)
     scene: Scene | None = None
+    nonfinite_pixels: int = 0
 
     def save(self, path: str | Path) -> Path:
         """Write a PNG (sRGB, the scene's exposure) or an EXR (linear, with the AOVs)."""
@@ -153,8 +157,12 @@ class Renderer:
             channels = self._render_channels(self._aov_integrator, seed, spp)
         layers = {name: values.astype(np.float32) for name, values in channels.items()
                   if name not in ("R", "G", "B")}
-        return RenderResult(np.nan_to_num(rgb, nan=0.0, posinf=0.0).astype(np.float32),
-                            layers, self.scene)
+        # A NaN or Inf would be a bug in a plugin; the picture never carries one
+        # (it is counted, for tests and for the CLI's warning, and set to black).
+        bad = ~np.isfinite(rgb).all(axis=-1)
+        rgb[bad] = 0.0
+        return RenderResult(rgb.astype(np.float32), layers, self.scene,
+                            nonfinite_pixels=int(bad.sum()))
 
     def _render_channels(self, integrator, seed: int, spp: int) -> dict[str, np.ndarray]:
         """Every film channel by name (R, G, B and the AOVs), in bands and passes."""

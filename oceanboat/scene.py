@@ -310,12 +310,17 @@ def _unknown_key(prefix: str, key: str, allowed: list[str]) -> ParameterError:
 
 def _check_constraints(scene: Scene) -> None:
     """Cross-field constraints (the boat's sizes, the camera, the sun sphere)."""
-    from oceanboat.boat import BoatDimensions
+    from oceanboat.boat import BoatDimensions, buoyancy_draft
 
     b = scene.boat
-    BoatDimensions(length=b.length, width=b.width, board_height=b.board_height,
-                   nose_length=b.nose_length, mast_height=b.mast_height,
-                   sail_width=b.sail_width, sail_height=b.sail_height).check()
+    dims = BoatDimensions(length=b.length, width=b.width, board_height=b.board_height,
+                          nose_length=b.nose_length, mast_height=b.mast_height,
+                          sail_width=b.sail_width, sail_height=b.sail_height).check()
+    if b.draft is None:
+        buoyancy_draft(dims, b.mass)  # refuses a mass the hull cannot float
+    elif b.draft > b.board_height:
+        raise ParameterError("boat.draft", b.draft, "must_not_exceed",
+                             other="boat.board_height", other_value=b.board_height)
     cam = scene.camera
     if sum(c * c for c in cam.direction) == 0.0 and cam.target is None:
         raise ParameterError("camera.direction", cam.direction, "vector_nonzero", n=3)

@@ -101,6 +101,8 @@ def test_parse_override(text, expected):
     ({"boat.nose_length": 7.0}, "boat.nose_length", "must_be_less"),
     ({"boat.sail_height": 8.0}, "boat.sail_height", "must_not_exceed"),
     ({"boat.hull_texture": "no-such-file.png"}, "boat.hull_texture", "file_exists"),
+    ({"boat.mass": 1e6}, "boat.mass", "number_range"),
+    ({"boat.draft": 0.9}, "boat.draft", "must_not_exceed"),
     ({"boat.material.kd": 0.9, "boat.material.ks": 0.3}, "boat.material.kd", "energy_sum"),
     ({"boat.lenght": 5}, "boat.lenght", "unknown_key"),
     ({"render.width.x": 5}, "render.width.x", "unknown_key"),

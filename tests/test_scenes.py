@@ -30,6 +30,7 @@ def test_scenes_are_distinct():
 def test_scene_renders_a_finite_picture_with_the_boat(mi, path, integrator):
     scene = apply_overrides(load_scene(path), {**SMALL, "render.integrator": integrator})
     result = Renderer(scene).render()
+    assert result.nonfinite_pixels == 0
     assert np.isfinite(result.image).all() and result.image.min() >= 0.0
     assert result.image.std() > 1e-3  # not a blank frame
     boat = result.layers["boat.Y"]
