@@ -2,7 +2,9 @@
 
 :func:`compare` renders one scene three times — ``whitted`` (classic, with
 its ambient term), ``whitted`` in the physically consistent mode
-(``render.consistent``) and Mitsuba's ``path`` (the reference) — and writes,
+(``render.consistent``) and Mitsuba's ``path`` (the reference, its boat in
+stock microfacet BSDFs: ``render.boat_bsdf = "microfacet"``, the same as
+``oceanboat export`` writes) — and writes,
 into one folder (every file atomically, :mod:`oceanboat.outputs`):
 
 * ``whitted.exr``, ``consistent.exr``, ``reference.exr``: linear radiance
@@ -316,9 +318,9 @@ def compare(scene: Scene, out_dir: str | Path, *, spp: int | None = None,
     Parameters
     ----------
     scene
-        A validated scene; its integrator and consistency settings are
-        replaced, everything else (geometry, materials, emitters, size,
-        max depth, sampler) is shared by the three renders.
+        A validated scene; its integrator, consistency and boat-BSDF settings
+        are replaced, everything else (geometry, material coefficients,
+        emitters, size, max depth, sampler) is shared by the three renders.
     out_dir
         Output folder (created if needed); earlier files are replaced
         atomically, one by one.
@@ -355,12 +357,13 @@ def compare(scene: Scene, out_dir: str | Path, *, spp: int | None = None,
         timings[name] = round(time.perf_counter() - start, 3)
         return result
 
-    whitted = timed("whitted", scene.replace("render.integrator", "whitted")
-                    .replace("render.consistent", False).replace("render.aovs", True), spp=spp)
-    consistent = timed("consistent", scene.replace("render.integrator", "whitted")
-                       .replace("render.consistent", True).replace("render.aovs", False),
-                       spp=spp)
-    path_scene = scene.replace("render.integrator", "path").replace("render.aovs", False)
+    phong = scene.replace("render.boat_bsdf", "phong").replace("render.integrator", "whitted")
+    whitted = timed("whitted", phong.replace("render.consistent", False)
+                    .replace("render.aovs", True), spp=spp)
+    consistent = timed("consistent", phong.replace("render.consistent", True)
+                       .replace("render.aovs", False), spp=spp)
+    path_scene = (scene.replace("render.integrator", "path").replace("render.aovs", False)
+                  .replace("render.boat_bsdf", "microfacet"))
     spp_a = ref_spp // 2
     spp_b = ref_spp - spp_a
     renderer = Renderer(path_scene)

@@ -9,7 +9,8 @@
 * ``sky.exr``: the baked lat-long environment (sky above, deep water below);
 * ``meshes/boat_hull.ply``, ``boat_mast.ply``, ``boat_sail.ply``: the boat
   (positions, normals, uv), and ``meshes/water_ring_K.ply``, ``water_far.ply``;
-* ``textures/water_height_K.exr``: the water's height field, baked;
+* ``textures/water_normal_K.exr``: the water's normals, baked (or
+  ``water_height_K.exr``, its height, with ``water_map="bumpmap"``);
 * copies of the hull and sail textures, if any.
 
 **Water.** oceanboat's ``perlin_water`` evaluates its noise in the kernel at
@@ -22,7 +23,7 @@ ring k the square annulus between R₀·2^(k−1) and R₀·2^k, each with its o
 N×N bitmap over its outer square (texel 2R₀·2^k/N, so texels double with the
 distance while the footprint grows with its square). Rings stop where the
 plugin's far-field fading has removed every octave; beyond, out to the same
-distance as oceanboat's water rectangle, the sea is flat (``water_far``),
+distance as oceanboat's sea mesh (:mod:`oceanboat.sea_mesh`), the sea is flat (``water_far``),
 which is what ``perlin_water`` shows there too. Tiling one bitmap
 (``wrap_mode = repeat``) was rejected: the noise is not periodic and a
 repeated tile shows as a grid, and one rectangle a million metres wide has
@@ -30,35 +31,30 @@ no float32 uv precision left for centimetre waves. Each ring is a mesh whose
 uv maps its bitmap onto the world (u along +x, v along +z), so its shading
 frame is (s, t, n) = (+x, −z, +y). By default (``water_map="normalmap"``)
 the bitmap holds the plugin's own normal normalize(−Σ w_i ∂n_i/∂x, 1,
-−Σ w_i ∂n_i/∂z) per texel (:func:`water_slope`, in that frame, encoded
-(n + 1)/2) under stock ``normalmap`` around stock ``dielectric``
+−Σ w_i ∂n_i/∂z) per texel (:func:`plugin_normals`, evaluated by the plugin's
+kernel; stored in that frame, encoded (n + 1)/2) under stock ``normalmap`` around stock ``dielectric``
 (``int_ior`` = water.ior, ``ext_ior`` = 1). ``water_map="bumpmap"`` bakes the
 height a·H with fading (:func:`water_height`) for stock ``bumpmap`` instead;
 bumpmap differentiates that height, so it adds the fade weights' own
-gradient n_i·∇w_i, which the plugin (weights constant per ray) lacks: 10–30 %
+gradient n_i·∇w_i, which the plugin (its weights are constants of a point's octave) lacks: 10–30 %
 rms slope error 14–25 m from the camera in the default scene, 6× the noise
 there at 128×72 (normalmap: 8–10 %, from bilinear interpolation). Both stock
 adapters are given ``use_shadowing_function = false``: their default
 bump-terminator term (Estevez et al. 2019) darkened the grazing reflections
 14–50 m away by 1.7 %, which ``perlin_water`` does not do.
 
-Limits: bilinear interpolation between texels; the fading is baked for
-camera rays (rays reflected off the boat see the camera's fading); stock
-``normalmap``/``bumpmap`` lack the plugin's extra rejection of samples whose
-wi lies below the perturbed normal (measured: 0.1 % of camera rays 14–25 m).
+The plugin fades each point of the sea by the camera's pixel footprint there,
+whichever ray meets it, so the bake holds exactly what every ray sees; both
+mirror a normal that faces away from the viewer (stock
+``flip_invalid_normals``). Limit: bilinear interpolation between texels
+(capped at 2048² per ring, see :data:`TEXELS_PER_FOOTPRINT`).
 
-**Boat materials.** ``whitted_material`` (kd Lambert, ks normalised Phong
-lobe, kr mirror, kt transmission) becomes nested stock ``blendbsdf``\\ s of
-``diffuse`` (kd·C), ``roughconductor`` (material ``none``, Beckmann,
-α = 1/sqrt(2p + 1)), ``conductor`` (``none``: a perfect mirror, kr) and, for
-kt > 0, ``dielectric`` (transmission only), wrapped in ``twosided`` when
-there is no transmission. The lobe weights are exact; what differs is the
-shape of the glossy lobe: a Beckmann microfacet lobe with shadowing-masking
-instead of Phong's cos^p around the mirror direction. A Phong lobe
-(R·V)^p matches a Blinn lobe (N·H)^(4p) near its peak (the angle to the
-mirror direction is twice the half-vector's), and a Blinn exponent q
-matches Beckmann α = sqrt(2/(q + 2)) (Walter et al. 2007), hence α above.
-The ambient coefficient ka has no meaning under ``path`` and is dropped.
+**Boat materials.** The boat's BSDFs are those of ``render.boat_bsdf =
+"microfacet"`` (:func:`oceanboat.materials.stock_bsdf_dict`: stock ``diffuse``,
+Beckmann ``roughconductor``, ``conductor``, ``dielectric`` in ``blendbsdf`` nodes,
+with the lobe weights of the original's materials), written as XML element by
+element, so oceanboat's ``path`` render with that setting has the same boat.
+Colour textures are copied (a BMP that Mitsuba cannot read is written as PNG).
 
 Stock Mitsuba on this machine needs ``DRJIT_LIBLLVM_PATH`` pointing to a
 recent libLLVM (see :func:`oceanboat.llvm.find_llvm`).
@@ -74,88 +70,82 @@ from pathlib import Path
 import numpy as np
 
 from oceanboat import mitsuba_scene as ms
-from oceanboat import outputs
+from oceanboat import outputs, sea_mesh
 from oceanboat.errors import ParameterError
 from oceanboat.noise import octave_lattices, octave_noise
+from oceanboat.sampling import multijitter_round_up
 from oceanboat.scene import Scene
-from oceanboat.water import FADE_END, FADE_START, octave_drift
+from oceanboat.water import FADE_END, FADE_START, MIN_COS, octave_drift
 
 #: Stock adapters the water rings can use (see the module docstring).
 WATER_MAPS = ("normalmap", "bumpmap")
 #: Texels per side of a ring bitmap: limits.
 RING_RESOLUTION = (64, 2048)
+#: Texels per camera pixel footprint at ring 1's inner edge (there, footprint / texel =
+#: footprint_per_metre · N). With 1.5 the bilinear normals left the near water 1.4× the
+#: noise from oceanboat's path render at 128×72, 4096 spp; with 6, within it (1.05×).
+TEXELS_PER_FOOTPRINT = 6.0
 #: Most rings (the last ends at R₀·2^(MAX_RINGS−1)).
 MAX_RINGS = 10
-#: Smallest half-size of ring 0 [m], and its ratio to the camera height.
-RING0_MIN, RING0_PER_HEIGHT = 4.0, 4.0
 
 
 # -- the water's height field -------------------------------------------------------------------
 
-def _octave_terms(water: dict, x, z, camera):
-    """(lattices, origin, x, z, per-octave weights a·p^i·fade_i) as the plugin has them."""
-    stretch = (water["stretch_along"], water["stretch_across"])
-    drift = octave_drift(water["time"], octaves=water["octaves"], frequency=water["frequency"],
-                         stretch=stretch)
-    origin = (water["origin_x"], water["origin_z"])
-    lattices = octave_lattices(octaves=water["octaves"], persistence=water["persistence"],
-                               frequency=water["frequency"], seed=water["seed"],
-                               angle_deg=water["wind_angle"], stretch=stretch, drift=drift,
-                               origin=origin)
-    x = np.asarray(x, dtype=np.float64)
-    z = np.asarray(z, dtype=np.float64)
-    footprint = np.zeros(np.broadcast(x, z).shape)
-    if camera is not None and water["footprint_per_metre"] > 0.0:
-        cx, cy, cz = (float(c) for c in camera)
-        dist = np.sqrt((x - cx) ** 2 + cy * cy + (z - cz) ** 2)
-        # As the plugin: si.t · footprint_per_metre / max(|cos θ|, MIN_COS), cos θ = |y_cam|/t.
-        footprint = dist * water["footprint_per_metre"] / np.maximum(abs(cy) / dist, 1e-4)
-    weights = []
-    for lat in lattices:
-        t = np.clip((footprint * lat.wavenumber - FADE_START) / (FADE_END - FADE_START), 0, 1)
-        weights.append(water["amplitude"] * lat.weight * (1.0 - t * t * (3.0 - 2.0 * t)))
-    return lattices, origin, x, z, weights
-
-
-def water_height(water: dict, x: np.ndarray, z: np.ndarray, camera=None) -> np.ndarray:
+def water_height(water: dict, x: np.ndarray, z: np.ndarray) -> np.ndarray:
     """The height [m] y = Σ_i a·p^i·fade_i·n_i(x, z) of ``perlin_water`` at world (x, z).
 
     Parameters
     ----------
     water
         The ``perlin_water`` dict (:func:`oceanboat.mitsuba_scene.water_bsdf`).
+        Its camera and ``footprint_per_metre`` (0: none) set the far-field fading,
+        as in the plugin: the footprint d·fpm / max(|y_cam|/d, MIN_COS) at distance d.
     x, z
         World coordinates [m] (north, east), arrays of one shape.
-    camera
-        Camera position (x, y, z) [m] for the far-field fading of camera rays
-        (footprint = distance² · footprint_per_metre / |camera height|); None:
-        no fading.
     """
-    lattices, origin, x, z, weights = _octave_terms(water, x, z, camera)
-    total = np.zeros_like(weights[0])
-    for lat, weight in zip(lattices, weights, strict=True):
+    stretch = (water["stretch_along"], water["stretch_across"])
+    drift = octave_drift(water["time"], octaves=water["octaves"], frequency=water["frequency"],
+                         stretch=stretch)
+    origin = (water["camera_x"], water["camera_z"])
+    lattices = octave_lattices(octaves=water["octaves"], persistence=water["persistence"],
+                               frequency=water["frequency"], seed=water["seed"],
+                               angle_deg=water["wind_angle"], stretch=stretch, drift=drift,
+                               origin=origin)
+    dx = np.asarray(x, dtype=np.float64) - origin[0]
+    dz = np.asarray(z, dtype=np.float64) - origin[1]
+    footprint = np.zeros(np.broadcast(dx, dz).shape)
+    if water["footprint_per_metre"] > 0.0:
+        height = abs(water["camera_y"])
+        dist = np.maximum(np.sqrt(dx ** 2 + height ** 2 + dz ** 2), 1e-6)
+        footprint = dist * water["footprint_per_metre"] / np.maximum(height / dist, MIN_COS)
+    total = np.zeros_like(footprint)
+    for lat in lattices:
+        t = np.clip((footprint * lat.wavenumber - FADE_START) / (FADE_END - FADE_START), 0, 1)
+        weight = water["amplitude"] * lat.weight * (1.0 - t * t * (3.0 - 2.0 * t))
         if np.any(weight > 0):
-            total += weight * octave_noise(lat, x - origin[0], z - origin[1], kind=water["noise"],
+            total += weight * octave_noise(lat, dx, dz, kind=water["noise"],
                                            smoothing=water["smoothing"])
     return total
 
 
-def water_slope(water: dict, x: np.ndarray, z: np.ndarray, camera=None):
-    """The plugin's slope (Σ_i w_i ∂n_i/∂x, Σ_i w_i ∂n_i/∂z) (dimensionless) at world (x, z).
+def plugin_normals(mi, water: dict, x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """``perlin_water``'s own normals [unit, world (x, y, z), last axis] at world (x, z) [m].
 
-    Unlike the gradient of :func:`water_height` with fading, this leaves out
-    the fade weights' own gradient n_i·∇w_i, as ``perlin_water`` does (its
-    weights are per-ray constants). Parameters as :func:`water_height`.
+    Evaluated by the plugin's kernel (its ``height_gradient``, with the far-field
+    fading of each point), so the bake is exactly what oceanboat renders. These
+    are the normals before the view-dependent flip of a normal facing away from
+    the viewer, which stock ``normalmap`` (``flip_invalid_normals``) and the
+    plugin both apply at render time.
+    ``mi`` has a variant set and oceanboat's plugins registered.
     """
-    lattices, origin, x, z, weights = _octave_terms(water, x, z, camera)
-    gx, gz = np.zeros_like(weights[0]), np.zeros_like(weights[0])
-    for lat, weight in zip(lattices, weights, strict=True):
-        if np.any(weight > 0):
-            _, dx, dz = octave_noise(lat, x - origin[0], z - origin[1], kind=water["noise"],
-                                     smoothing=water["smoothing"], gradient=True)
-            gx += weight * dx
-            gz += weight * dz
-    return gx, gz
+    import drjit as dr
+
+    bsdf = mi.load_dict(water)
+    si = dr.zeros(mi.SurfaceInteraction3f, x.size)
+    si.p = mi.Point3f(x.astype(np.float32).ravel(), 0.0, z.astype(np.float32).ravel())
+    gx, gz = (np.array(g, dtype=np.float64).reshape(x.shape) for g in bsdf.height_gradient(si))
+    normal = np.stack([-gx, np.ones_like(gx), -gz], axis=-1)
+    return normal / np.linalg.norm(normal, axis=-1, keepdims=True)
 
 
 def fade_distance(water: dict, camera_height: float) -> float:
@@ -171,11 +161,10 @@ def fade_distance(water: dict, camera_height: float) -> float:
 def ring_layout(scene: Scene, water: dict) -> tuple[list[float], int]:
     """Outer half-sizes [m] of the water rings and the texels per ring side."""
     height = abs(scene.camera.position[1])
-    r0 = max(RING0_MIN, RING0_PER_HEIGHT * height)
+    r0 = sea_mesh.sea_radii(height)[0]  # oceanboat's own central square
     fpm = water["footprint_per_metre"]
     low, high = RING_RESOLUTION
-    # About 1.5 texels per pixel footprint at ring 1's inner edge (see the module docstring).
-    wanted = 1.5 / fpm if fpm > 0 else high
+    wanted = TEXELS_PER_FOOTPRINT / fpm if fpm > 0 else high
     n = int(min(high, max(low, 2 ** math.ceil(math.log2(max(wanted, 1.0))))))
     limit = fade_distance(water, height)
     radii = [r0]
@@ -207,45 +196,6 @@ def _write_ply(path: Path, vertices: np.ndarray, faces: np.ndarray,
     outputs.atomic_write_bytes(path, blob)
 
 
-def _square_ring(cx: float, cz: float, inner: float, outer: float):
-    """Vertices (x, 0, z) and upward-facing triangles of a square annulus (inner 0: a square)."""
-    corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=np.float64)
-    outer_v = np.column_stack([cx + outer * corners[:, 0], np.zeros(4), cz + outer * corners[:, 1]])
-    if inner <= 0.0:
-        return outer_v, _face_up(outer_v, np.array([[0, 1, 2], [0, 2, 3]]))
-    inner_v = np.column_stack([cx + inner * corners[:, 0], np.zeros(4), cz + inner * corners[:, 1]])
-    vertices = np.vstack([outer_v, inner_v])
-    faces = []
-    for i in range(4):
-        j = (i + 1) % 4
-        faces += [[i, j, 4 + j], [i, 4 + j, 4 + i]]
-    return vertices, _face_up(vertices, np.array(faces))
-
-
-def _far_field(cx: float, cz: float, inner: float, outer: float):
-    """Nested square annuli, each twice the size of the previous, from ``inner`` to ``outer``.
-
-    One annulus from tens of metres to 10⁶ m would be made of slivers whose
-    float32 ray intersection is wrong by tens of metres (measured: rays hit
-    the hole); annuli of ratio 2 keep every triangle well shaped.
-    """
-    vertices, faces, r = [], [], inner
-    while r < outer:
-        nxt = min(2.0 * r, outer)
-        v, f = _square_ring(cx, cz, r, nxt)
-        faces.append(f + sum(len(x) for x in vertices))
-        vertices.append(v)
-        r = nxt
-    return np.vstack(vertices), np.vstack(faces)
-
-
-def _face_up(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Reorder triangles so that their geometric normals point to +y (up)."""
-    a, b, c = (vertices[faces[:, k]] for k in range(3))
-    up = np.cross(b - a, c - a)[:, 1] > 0
-    return np.where(up[:, None], faces, faces[:, [0, 2, 1]])
-
-
 def _save_bitmap(mi, path: Path, pixels: np.ndarray) -> None:
     bitmap = mi.Bitmap(np.ascontiguousarray(pixels, dtype=np.float32))
     outputs.atomic_write(path, lambda tmp: bitmap.write(str(tmp)))
@@ -271,90 +221,43 @@ def _matrix(parent, name: str, transform) -> None:
     _el(element, "matrix", value=" ".join(_num(v) for v in m.ravel()))
 
 
-def phong_to_beckmann(exponent: float) -> float:
-    """Beckmann α of the lobe that matches a Phong (R·V)^p lobe near its peak: 1/sqrt(2p + 1)."""
-    return 1.0 / math.sqrt(2.0 * float(exponent) + 1.0)
+_XML_TAGS = {"bitmap": "texture", "rgb": "rgb"}
 
 
-def _leaf(parent, kind: str, scale: float, material, color_el=None) -> None:
-    if kind == "diffuse":
-        bsdf = _el(parent, "bsdf", type="diffuse")
-        color_el(bsdf)
-    elif kind == "phong":
-        bsdf = _el(parent, "bsdf", type="roughconductor")
-        _el(bsdf, "string", name="material", value="none")
-        _el(bsdf, "string", name="distribution", value="beckmann")
-        _el(bsdf, "float", name="alpha", value=_num(phong_to_beckmann(material.phong_exponent)))
-        _el(bsdf, "float", name="specular_reflectance", value=_num(scale))
-    elif kind == "mirror":
-        bsdf = _el(parent, "bsdf", type="conductor")
-        _el(bsdf, "string", name="material", value="none")
-        _el(bsdf, "float", name="specular_reflectance", value=_num(scale))
-    elif kind == "transmit":
-        bsdf = _el(parent, "bsdf", type="dielectric")
-        _el(bsdf, "float", name="int_ior", value=_num(max(material.ior, 1.0 + 1e-4)))
-        _el(bsdf, "float", name="ext_ior", value="1.0")
-        _el(bsdf, "float", name="specular_reflectance", value="0.0")
-        _el(bsdf, "float", name="specular_transmittance", value=_num(scale))
-    else:  # black: the absorbed share
-        bsdf = _el(parent, "bsdf", type="diffuse")
-        _rgb(bsdf, "reflectance", (0.0, 0.0, 0.0))
+def _bsdf_xml(parent, value: dict, out: Path, file_stem: str, name: str | None = None) -> None:
+    """Write a BSDF dict (nested BSDFs, textures, numbers, strings, transforms) as XML.
 
-
-def _blend(parent, weight: float, first, second) -> None:
-    """blendbsdf (1 − weight)·first + weight·second; ``first``/``second`` add their child."""
-    bsdf = _el(parent, "bsdf", type="blendbsdf")
-    _el(bsdf, "float", name="weight", value=_num(weight))
-    first(bsdf)
-    second(bsdf)
-
-
-def material_xml(parent, material, color_el) -> None:
-    """Stock BSDFs for a whitted_material of ``material`` (see the module docstring).
-
-    f = kd·diffuse(C) + ks·phong + kr·mirror + kt·transmission, as
-    blend(1 − kd; diffuse(C), c·[(ks·P + kr·M + kt·T)/Σ]) with Σ = ks + kr + kt and
-    c = Σ/(1 − kd): only scalar lobes are scaled, so a colour texture stays as it is.
+    A texture's ``filename`` is copied to ``textures/{file_stem}.suffix``, an
+    in-memory ``bitmap`` written to ``textures/{file_stem}.png``; XML paths are relative.
     """
-    kd = material.kd
-    rest = [(k, kind) for k, kind in ((material.ks, "phong"), (material.kr, "mirror"),
-                                      (material.kt, "transmit")) if k > 0.0]
-    sigma = sum(k for k, _ in rest)
-    outer = parent if material.kt > 0.0 else _el(parent, "bsdf", type="twosided")
+    import mitsuba as mi
 
-    def chain(node, lobes, scale):
-        if not lobes:
-            _leaf(node, "black", 0.0, material)
-            return
-        if len(lobes) == 1:
-            _leaf(node, lobes[0][1], scale, material)
-            return
-        total = sum(k for k, _ in lobes)
-        first_k, first_kind = lobes[0]
-        _blend(node, 1.0 - first_k / total,
-               lambda p: _leaf(p, first_kind, scale, material),
-               lambda p: chain(p, lobes[1:], scale))
-
-    if kd >= 1.0 - 1e-9:
-        _leaf(outer, "diffuse", 1.0, material, color_el)
-    elif kd <= 0.0:
-        chain(outer, rest, sigma)
-    else:
-        _blend(outer, 1.0 - kd, lambda p: _leaf(p, "diffuse", 1.0, material, color_el),
-               lambda p: chain(p, rest, sigma / (1.0 - kd)))
-
-
-def _color_element(color, texture_name: str | None, repeat):
-    def add(bsdf):
-        if texture_name is None:
-            _rgb(bsdf, "reflectance", color)
-            return
-        tex = _el(bsdf, "texture", type="bitmap", name="reflectance")
-        _el(tex, "string", name="filename", value=texture_name)
-        _el(tex, "string", name="wrap_mode", value="repeat")
-        to_uv = _el(tex, "transform", name="to_uv")
-        _el(to_uv, "scale", x=_num(repeat[0]), y=_num(repeat[1]))
-    return add
+    if value["type"] == "rgb":
+        _rgb(parent, name, value["value"])
+        return
+    attributes = {"type": value["type"]} if name is None else {"type": value["type"], "name": name}
+    element = _el(parent, _XML_TAGS.get(value["type"], "bsdf"), **attributes)
+    for key, item in value.items():
+        if key == "type":
+            continue
+        if isinstance(item, dict):
+            _bsdf_xml(element, item, out, file_stem, None if key.startswith("bsdf") else key)
+        elif key == "filename":
+            _el(element, "string", name=key, value=_copy_texture(item, out, file_stem))
+        elif isinstance(item, mi.Bitmap):
+            target = f"textures/{file_stem}.png"
+            outputs.atomic_write(out / target, lambda tmp, bitmap=item: bitmap.write(str(tmp)))
+            _el(element, "string", name="filename", value=target)
+        elif isinstance(item, bool):
+            _el(element, "boolean", name=key, value=str(item).lower())
+        elif isinstance(item, int):
+            _el(element, "integer", name=key, value=item)
+        elif isinstance(item, float):
+            _el(element, "float", name=key, value=_num(item))
+        elif isinstance(item, str):
+            _el(element, "string", name=key, value=item)
+        else:  # a ScalarTransform4f (to_uv)
+            _matrix(element, key, item)
 
 
 # -- the export ----------------------------------------------------------------------------------
@@ -370,7 +273,9 @@ def _sensor_xml(root, mi, scene: Scene) -> None:
     _matrix(sensor, "to_world", sensor_dict["to_world"])
     s = sensor_dict["sampler"]
     sampler = _el(sensor, "sampler", type=s["type"])
-    _el(sampler, "integer", name="sample_count", value=s["sample_count"])
+    # Stock multijitter rounds other counts up; write the count it will render.
+    count = r.spp if s["type"] == "independent" else multijitter_round_up(r.spp)
+    _el(sampler, "integer", name="sample_count", value=count)
     _el(sampler, "integer", name="seed", value=s["seed"])
     if "jitter" in s:
         _el(sampler, "boolean", name="jitter", value=str(bool(s["jitter"])).lower())
@@ -391,7 +296,7 @@ def _water_xml(root, mi, scene: Scene, out: Path, water_map: str) -> None:
         texel = 2.0 * outer / n
         centres = (np.arange(n) + 0.5) * texel - outer
         zz, xx = np.meshgrid(cz + centres, cx + centres, indexing="ij")  # row = v = z
-        vertices, faces = _square_ring(cx, cz, inner, outer)
+        vertices, faces = sea_mesh.square_annulus(cx, cz, inner, outer)
         uv = np.column_stack([(vertices[:, 0] - (cx - outer)) / (2.0 * outer),
                               (vertices[:, 2] - (cz - outer)) / (2.0 * outer)])
         mesh_name = f"meshes/water_ring_{k}.ply"
@@ -400,15 +305,13 @@ def _water_xml(root, mi, scene: Scene, out: Path, water_map: str) -> None:
         _el(shape, "string", name="filename", value=mesh_name)
         _el(shape, "boolean", name="face_normals", value="true")
         if water_map == "bumpmap":
-            height = water_height(water, xx, zz, camera=(cx, cy, cz))
+            height = water_height(water, xx, zz)
             tex_name = f"textures/water_height_{k}.exr"
             _save_bitmap(mi, out / tex_name, height[..., None])
             adapter = _el(shape, "bsdf", type="bumpmap")
             tex = _el(adapter, "texture", type="bitmap", name="height")
         else:
-            gx, gz = water_slope(water, xx, zz, camera=(cx, cy, cz))
-            normal = np.stack([-gx, np.ones_like(gx), -gz], axis=-1)
-            normal /= np.linalg.norm(normal, axis=-1, keepdims=True)
+            normal = plugin_normals(mi, water, xx, zz)
             # normalmap's values are in the ring's shading frame: s = dp_du = +x,
             # t = n × s = −z, n = +y (measured on these meshes), encoded (n + 1)/2.
             local = np.stack([normal[..., 0], -normal[..., 2], normal[..., 1]], axis=-1)
@@ -429,8 +332,12 @@ def _water_xml(root, mi, scene: Scene, out: Path, water_map: str) -> None:
         _el(adapter, "boolean", name="use_shadowing_function", value="false")
         _dielectric(adapter, scene.water.ior)
         inner = outer
-    half = max(ms.WATER_MIN_HALF_SIZE, ms.WATER_SIZE_PER_HEIGHT * abs(cy))
-    vertices, faces = _far_field(cx, cz, inner, half)
+    # Annuli of ratio ≤ 2 out to oceanboat's own sea edge: one annulus from tens of
+    # metres to 10⁶ m would be made of slivers whose float32 intersection is wrong
+    # by tens of metres (measured: rays hit the hole).
+    half = sea_mesh.sea_radii(cy)[-1]
+    steps = max(1, math.ceil(math.log2(half / inner)))
+    vertices, faces = sea_mesh.nested_annuli(cx, cz, list(np.geomspace(inner, half, steps + 1)))
     _write_ply(out / "meshes/water_far.ply", vertices, faces)
     shape = _el(root, "shape", type="ply", id="water_far")
     _el(shape, "string", name="filename", value="meshes/water_far.ply")
@@ -457,8 +364,8 @@ def export_scene(scene: Scene, out_dir: str | Path, *, water_map: str = "normalm
     Parameters
     ----------
     scene
-        A validated scene. Its integrator setting is ignored: the XML uses
-        ``path`` with ``render.max_depth``.
+        A validated scene. Its integrator and boat-BSDF settings are ignored:
+        the XML uses ``path`` with ``render.max_depth`` and the microfacet boat.
     out_dir
         Output folder (created); every file is written atomically, the XML
         last, so a ``scene.xml`` always refers to complete files.
@@ -494,21 +401,16 @@ def export_scene(scene: Scene, out_dir: str | Path, *, water_map: str = "normalm
 
     _water_xml(root, mi, scene, out, water_map)
 
-    b = scene.boat
     meshes = ms.boat_meshes(scene)
-    looks = {"hull": (b.material, b.hull_color, b.hull_texture),
-             "mast": (b.mast_material, b.mast_color, None),
-             "sail": (b.sail_material, b.sail_color, b.sail_texture)}
+    bsdfs = ms.boat_bsdfs(scene.replace("render.integrator", "path")
+                          .replace("render.boat_bsdf", "microfacet"))
     for part in ms.BOAT_PARTS:
-        material, color, texture = looks[part]
-        mesh = ms.to_mi_mesh(mi, f"boat_{part}", getattr(meshes, part),
-                             {"type": "diffuse"})
+        mesh = ms.to_mi_mesh(mi, f"boat_{part}", getattr(meshes, part), {"type": "diffuse"})
         name = f"meshes/boat_{part}.ply"
         outputs.atomic_write(out / name, lambda tmp, m=mesh: m.write_ply(str(tmp)))
         shape = _el(root, "shape", type="ply", id=f"boat_{part}")
         _el(shape, "string", name="filename", value=name)
-        texture_name = _copy_texture(texture, out, f"boat_{part}") if texture else None
-        material_xml(shape, material, _color_element(color, texture_name, b.texture_repeat))
+        _bsdf_xml(shape, bsdfs[part], out, f"boat_{part}")
 
     ET.indent(root)
     text = ('<?xml version="1.0" encoding="utf-8"?>\n'

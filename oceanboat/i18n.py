@@ -101,6 +101,12 @@ MESSAGES: dict[str, dict[str, str]] = {
         "en": "please enter a file name ending in {choices}",
         "ru": "введите имя файла с расширением {choices}",
     },
+    "microfacet_needs_path": {
+        "en": "microfacet boat materials need {other} = {other_value}: the Whitted "
+              "integrator shades the original's Phong materials only",
+        "ru": "микрограневые материалы лодки требуют {other} = {other_value}: интегратор "
+              "Уиттеда освещает только фонговские материалы оригинала",
+    },
     "energy_sum": {
         "en": "kd + ks + kr + kt = {total} exceeds 1: the material would reflect more light than it receives",
         "ru": "kd + ks + kr + kt = {total} больше 1: материал отражал бы больше света, чем получает",

@@ -2,9 +2,37 @@
 
 A :class:`~oceanboat.scene.Material` (the scene model's ``boat.material``,
 ``boat.sail_material``, ``boat.mast_material``) holds the original's
-coefficients; :func:`check_material` checks them; :func:`material_bsdf_dict`
-turns one, with a colour or an image texture and an optional height map, into
-the dict of a ``whitted_material`` BSDF (:mod:`oceanboat.plugins.whitted_material`).
+coefficients; :func:`check_material` checks them. Two BSDFs can be made of one,
+with a colour or an image texture (``render.boat_bsdf``):
+
+* :func:`material_bsdf_dict` (``phong``): a ``whitted_material``
+  (:mod:`oceanboat.plugins.whitted_material`, with an optional height map), the
+  original's model, which both integrators render;
+* :func:`stock_bsdf_dict` (``microfacet``): stock Mitsuba BSDFs with the same
+  lobe weights, a Beckmann microfacet lobe in place of Phong's. This is the
+  physically based reference's boat (``oceanboat compare``) and what
+  ``oceanboat export`` writes, so that the two agree.
+
+**The microfacet model.** f = kd·diffuse(C) + ks·glossy + kr·mirror +
+kt·transmission becomes nested ``blendbsdf`` nodes of ``diffuse`` (C),
+``roughconductor`` (material ``none``, Beckmann) for the glossy lobe and, with
+α = :data:`MIRROR_ALPHA`, for the mirror, and, for kt > 0, ``roughdielectric``
+of that α (transmission only), wrapped in ``twosided`` when there is no
+transmission. The mirror and the transmission are nearly, not exactly, Dirac
+lobes because Mitsuba 3.8–3.9's ``blendbsdf`` weights a Dirac sample by a
+mixture density that includes its sibling's pdf (commit bcc10a142): a perfect
+``conductor`` blended 50/50 with a black ``diffuse`` reflected 0.78 instead of
+1 at 25° incidence (measured; a white furnace gave 0.38 instead of 0.5). The lobe weights are exact; what
+differs is the shape of the glossy lobe: a Beckmann microfacet lobe with
+shadowing-masking instead of Phong's cos^p around the mirror direction. A
+Phong lobe (R·V)^p matches a Blinn lobe (N·H)^(4p) near its peak (the angle to
+the mirror direction is twice the half-vector's), and a Blinn exponent q
+matches Beckmann α = sqrt(2/(q + 2)) (Walter et al. 2007), hence
+α = 1/sqrt(2p + 1) (:func:`phong_to_beckmann`). The ambient coefficient ka
+has no meaning under ``path`` and is dropped. A transmitting lobe with
+ior = 1 (a thin sheet) becomes a ``roughdielectric`` of ior 1.0001; unlike
+``whitted_material``'s kt it keeps the dielectric's own Fresnel factor 1 − F
+(4 % at ior 1.5, normal incidence).
 
 Texture files may be BMP (as in the original), PNG, JPEG or EXR. Mitsuba reads
 BMP only when it is uncompressed with the plain 40-byte BITMAPINFOHEADER and 24
@@ -135,6 +163,14 @@ def _uv_scale(repeat: tuple[float, float]):
     return mi.ScalarTransform4f().scale([float(repeat[0]), float(repeat[1]), 1.0])
 
 
+def _color_dict(color, texture, texture_repeat, texture_parameter) -> dict:
+    """The texture dict of the base colour: an image (repeated) or a constant linear RGB."""
+    if texture is not None:
+        return {"type": "bitmap", **texture_source(texture, texture_parameter),
+                "to_uv": _uv_scale(texture_repeat), "wrap_mode": "repeat"}
+    return {"type": "rgb", "value": [float(c) for c in color]}
+
+
 def material_bsdf_dict(material: Any, *, color, texture: str | Path | None = None,
                        texture_repeat: tuple[float, float] = (1.0, 1.0),
                        bump_texture: str | Path | None = None, bump_scale: float = 0.0,
@@ -170,14 +206,86 @@ def material_bsdf_dict(material: Any, *, color, texture: str | Path | None = Non
     result: dict[str, Any] = {"type": "whitted_material"}
     for name in RANGES:
         result[name] = float(getattr(material, name))
-    if texture is not None:
-        result["color"] = {"type": "bitmap", **texture_source(texture, texture_parameter),
-                           "to_uv": _uv_scale(texture_repeat), "wrap_mode": "repeat"}
-    else:
-        result["color"] = {"type": "rgb", "value": [float(c) for c in color]}
+    result["color"] = _color_dict(color, texture, texture_repeat, texture_parameter)
     if bump_texture is not None and bump_scale != 0.0:
         result["bump"] = {"type": "bitmap", **texture_source(bump_texture, bump_parameter),
                           "raw": True, "to_uv": _uv_scale(texture_repeat),
                           "wrap_mode": "repeat"}
         result["bump_scale"] = float(bump_scale)
     return result
+
+
+#: Beckmann α of the mirror and transmission lobes (see the module docstring):
+#: 0.06° of spread, a tenth of the sun's disc.
+MIRROR_ALPHA = 1e-3
+
+
+def phong_to_beckmann(exponent: float) -> float:
+    """Beckmann α of the lobe that matches a Phong (R·V)^p lobe near its peak: 1/sqrt(2p + 1)."""
+    return 1.0 / math.sqrt(2.0 * float(exponent) + 1.0)
+
+
+def _lobe(kind: str, scale: float, material: Any, color: dict | None = None) -> dict:
+    """One stock BSDF of the microfacet model, its albedo scaled by ``scale``."""
+    if kind == "diffuse":
+        return {"type": "diffuse", "reflectance": color}
+    if kind == "glossy":
+        return {"type": "roughconductor", "material": "none", "distribution": "beckmann",
+                "alpha": phong_to_beckmann(material.phong_exponent),
+                "specular_reflectance": float(scale)}
+    if kind == "mirror":
+        return {"type": "roughconductor", "material": "none", "distribution": "beckmann",
+                "alpha": MIRROR_ALPHA, "specular_reflectance": float(scale)}
+    if kind == "transmit":
+        return {"type": "roughdielectric", "distribution": "beckmann", "alpha": MIRROR_ALPHA,
+                "int_ior": max(float(material.ior), 1.0 + 1e-4), "ext_ior": 1.0,
+                "specular_reflectance": 0.0, "specular_transmittance": float(scale)}
+    return {"type": "diffuse", "reflectance": {"type": "rgb", "value": [0.0, 0.0, 0.0]}}
+
+
+def _blend(weight: float, first: dict, second: dict) -> dict:
+    """blendbsdf (1 − weight)·first + weight·second."""
+    return {"type": "blendbsdf", "weight": float(weight), "bsdf_0": first, "bsdf_1": second}
+
+
+def stock_bsdf_dict(material: Any, *, color, texture: str | Path | None = None,
+                    texture_repeat: tuple[float, float] = (1.0, 1.0),
+                    texture_parameter: str = "boat.hull_texture",
+                    prefix: str = "boat.material") -> dict:
+    """Stock Mitsuba BSDFs with the lobe weights of a material (see the module docstring).
+
+    f = kd·diffuse(C) + ks·glossy + kr·mirror + kt·transmission, as
+    blend(1 − kd; diffuse(C), c·[(ks·G + kr·M + kt·T)/Σ]) with Σ = ks + kr + kt and
+    c = Σ/(1 − kd): only scalar lobes are scaled, so a colour texture stays as it is.
+    Parameters as :func:`material_bsdf_dict` (no height map).
+
+    Raises
+    ------
+    ParameterError
+        As :func:`check_material`.
+    """
+    check_material(material, prefix)
+    kd = float(material.kd)
+    rest = [(k, kind) for k, kind in ((material.ks, "glossy"), (material.kr, "mirror"),
+                                      (material.kt, "transmit")) if k > 0.0]
+
+    def chain(lobes, scale):
+        if not lobes:
+            return _lobe("black", 0.0, material)
+        if len(lobes) == 1:
+            return _lobe(lobes[0][1], scale, material)
+        total = sum(k for k, _ in lobes)
+        return _blend(1.0 - lobes[0][0] / total, _lobe(lobes[0][1], scale, material),
+                      chain(lobes[1:], scale))
+
+    sigma = sum(k for k, _ in rest)
+    if kd >= 1.0 - 1e-9:
+        bsdf = _lobe("diffuse", 1.0, material,
+                     _color_dict(color, texture, texture_repeat, texture_parameter))
+    elif kd <= 0.0:
+        bsdf = chain(rest, sigma)
+    else:
+        diffuse = _lobe("diffuse", 1.0, material,
+                        _color_dict(color, texture, texture_repeat, texture_parameter))
+        bsdf = _blend(1.0 - kd, diffuse, chain(rest, sigma / (1.0 - kd)))
+    return bsdf if material.kt > 0.0 else {"type": "twosided", "bsdf": bsdf}

@@ -1,7 +1,8 @@
 """Translate a validated :class:`~oceanboat.scene.Scene` into a Mitsuba scene dict.
 
 See ``docs/architecture.md`` ("How the Mitsuba scene is built") for the
-design: a water rectangle reaching past the horizon, the sun as a far
+design: a water mesh of nested annuli reaching past the horizon
+(:mod:`oceanboat.sea_mesh`), the sun as a far
 emissive sphere of the right angular size, the sky and the deep water as one
 baked environment map, and the boat's three meshes. The same dict renders
 under ``whitted`` and under ``path``; only the integrator entry differs.
@@ -19,17 +20,14 @@ from types import ModuleType
 
 import numpy as np
 
+from oceanboat import sea_mesh
 from oceanboat import sky as skymod
+from oceanboat.sampling import multijitter_counts
 from oceanboat.scene import Scene
 
 #: Distance of the sun sphere from the camera (m): far enough that its
 #: parallax over the scene is negligible, near enough for float32.
 SUN_PROXY_DISTANCE = 1.0e6
-#: Smallest half-size of the water rectangle (m); it also grows with camera height.
-WATER_MIN_HALF_SIZE = 1.0e6
-#: Ratio of the water's half-size to the camera height: the rectangle's edge then
-#: lies 10⁻⁵ rad below the horizon, far below a pixel.
-WATER_SIZE_PER_HEIGHT = 1.0e5
 #: Ids of the boat's shapes (the boat mask AOV keys on the ``boat_`` prefix).
 BOAT_PARTS = ("hull", "mast", "sail")
 
@@ -168,10 +166,11 @@ def sensor_dict(mi: ModuleType, scene: Scene) -> dict:
     if r.sampler == "independent":
         sampler = {"type": "independent", "sample_count": r.spp, "seed": r.seed}
     else:
-        # multijitter takes any spp (stratified rounds up to a square);
-        # jitter off gives the regular grid of the original's supersampling.
-        sampler = {"type": "multijitter", "sample_count": r.spp, "seed": r.seed,
-                   "jitter": r.sampler == "jittered"}
+        # jitter off gives the regular grid of the original's supersampling. The
+        # count is that of the first pass (oceanboat.sampling), so that loading
+        # does not warn of a rounding that rendering avoids.
+        sampler = {"type": "multijitter", "sample_count": multijitter_counts(r.spp)[0],
+                   "seed": r.seed, "jitter": r.sampler == "jittered"}
     return {
         "type": "perspective", "fov": scene.camera.fov, "fov_axis": "x",
         "near_clip": 0.01, "far_clip": 1.0e8, "to_world": _look_at(mi, scene),
@@ -182,12 +181,24 @@ def sensor_dict(mi: ModuleType, scene: Scene) -> dict:
     }
 
 
-def water_transform(mi: ModuleType, scene: Scene):
-    """to_world of the water rectangle: the plane y = 0 centred under the camera."""
-    x, y, z = scene.camera.position
-    half = max(WATER_MIN_HALF_SIZE, WATER_SIZE_PER_HEIGHT * abs(y))
-    return (mi.ScalarTransform4f().translate([x, 0.0, z])
-            .rotate([1.0, 0.0, 0.0], -90.0).scale([half, half, 1.0]))
+def water_vertex_positions(scene: Scene) -> np.ndarray:
+    """Flat float32 vertex positions [m] of the water mesh under the camera."""
+    vertices, _ = sea_mesh.sea_mesh(scene.camera.position)
+    return vertices.astype(np.float32).ravel()
+
+
+def water_mesh(mi: ModuleType, scene: Scene):
+    """The sea y = 0 (:mod:`oceanboat.sea_mesh`) as a ``mi.Mesh`` ``water`` with its BSDF."""
+    vertices, faces = sea_mesh.sea_mesh(scene.camera.position)
+    props = mi.Properties()
+    props["bsdf"] = mi.load_dict(water_bsdf(scene))
+    result = mi.Mesh("water", len(vertices), len(faces), props=props,
+                     has_vertex_normals=False, has_vertex_texcoords=False)
+    params = mi.traverse(result)
+    params["vertex_positions"] = mi.Float(vertices.astype(np.float32).ravel())
+    params["faces"] = mi.UInt32(faces.astype(np.uint32).ravel())
+    params.update()
+    return result
 
 
 def water_bsdf(scene: Scene) -> dict:
@@ -202,7 +213,7 @@ def water_bsdf(scene: Scene) -> dict:
                            wind_speed=scene.wind.speed, wind_direction_deg=scene.wind.direction,
                            rotation_deg=scene.sun.rotation, time=w.time, seed=scene.render.seed,
                            footprint_per_metre=pixel_angle,
-                           origin=(scene.camera.position[0], scene.camera.position[2]))
+                           camera=tuple(scene.camera.position))
 
 
 def sun_transform(mi: ModuleType, scene: Scene, light: Lighting):
@@ -252,20 +263,20 @@ def boat_meshes(scene: Scene):
                  rotation_deg=scene.sun.rotation)
 
 
-def _boat_bsdfs(scene: Scene) -> dict[str, dict]:
-    from oceanboat.materials import material_bsdf_dict
+def boat_bsdfs(scene: Scene) -> dict[str, dict]:
+    """The BSDF dicts of the boat's parts, as ``render.boat_bsdf`` asks (see :mod:`~oceanboat.materials`)."""
+    from oceanboat.materials import material_bsdf_dict, stock_bsdf_dict
 
     b = scene.boat
+    make = stock_bsdf_dict if scene.render.boat_bsdf == "microfacet" else material_bsdf_dict
     return {
-        "hull": material_bsdf_dict(b.material, color=b.hull_color, texture=b.hull_texture,
-                                   texture_repeat=b.texture_repeat,
-                                   texture_parameter="boat.hull_texture", prefix="boat.material"),
-        "mast": material_bsdf_dict(b.mast_material, color=b.mast_color,
-                                   prefix="boat.mast_material"),
-        "sail": material_bsdf_dict(b.sail_material, color=b.sail_color, texture=b.sail_texture,
-                                   texture_repeat=b.texture_repeat,
-                                   texture_parameter="boat.sail_texture",
-                                   prefix="boat.sail_material"),
+        "hull": make(b.material, color=b.hull_color, texture=b.hull_texture,
+                     texture_repeat=b.texture_repeat, texture_parameter="boat.hull_texture",
+                     prefix="boat.material"),
+        "mast": make(b.mast_material, color=b.mast_color, prefix="boat.mast_material"),
+        "sail": make(b.sail_material, color=b.sail_color, texture=b.sail_texture,
+                     texture_repeat=b.texture_repeat, texture_parameter="boat.sail_texture",
+                     prefix="boat.sail_material"),
     }
 
 
@@ -325,8 +336,7 @@ def to_mitsuba_dict(scene: Scene, mi: ModuleType, light: Lighting | None = None)
         "integrator": integrator_dict(scene, light),
         "sensor": sensor_dict(mi, scene),
         "sky": {"type": "envmap", "bitmap": mi.Bitmap(light.environment)},
-        "water": {"type": "rectangle", "to_world": water_transform(mi, scene),
-                  "bsdf": water_bsdf(scene)},
+        "water": water_mesh(mi, scene),
     }
     # The sun is always there, black below the horizon, so that an animation can
     # take it through sunset without reloading the scene.
@@ -334,7 +344,7 @@ def to_mitsuba_dict(scene: Scene, mi: ModuleType, light: Lighting | None = None)
                      "emitter": {"type": "area", "radiance": {
                          "type": "rgb", "value": _visible_sun_radiance(light).tolist()}}}
     meshes = boat_meshes(scene)
-    bsdfs = _boat_bsdfs(scene)
+    bsdfs = boat_bsdfs(scene)
     for part in BOAT_PARTS:
         result[f"boat_{part}"] = to_mi_mesh(mi, f"boat_{part}", getattr(meshes, part), bsdfs[part])
     return result
@@ -355,7 +365,7 @@ def update_parameters(params, old: Scene, new: Scene, mi: ModuleType,
         light = lighting(new, mi)
     if new.camera != old.camera:
         params["sensor.to_world"] = _look_at(mi, new)
-        params["water.to_world"] = water_transform(mi, new)
+        params["water.vertex_positions"] = mi.Float(water_vertex_positions(new))
     if relit or new.camera.position != old.camera.position:
         params["sun.to_world"] = sun_transform(mi, new, light)
     if relit:

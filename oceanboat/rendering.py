@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from oceanboat import mitsuba_scene as ms
+from oceanboat.sampling import multijitter_counts
 from oceanboat.scene import Scene
 
 #: Most samples traced at once (one Dr.Jit wavefront): about 2 GB at the peak.
@@ -172,7 +173,10 @@ class Renderer:
         for first_row, rows in _bands(r.width, r.height, spp):
             sensor = self._sensor(first_row, rows)
             total = None
-            for index, count in enumerate(_passes(r.width, rows, spp)):
+            counts = _passes(r.width, rows, spp)
+            if r.sampler != "independent":  # multijitter would round other counts up
+                counts = [part for count in counts for part in multijitter_counts(count)]
+            for index, count in enumerate(counts):
                 # Seeds of passes are spread so no two passes share a sequence.
                 pass_seed = (seed + 7919 * index) % (2**31)
                 image = self.mi.render(self.mi_scene, sensor=sensor, integrator=integrator,

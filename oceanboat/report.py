@@ -115,10 +115,13 @@ def markdown(result: dict) -> str:
         "surfaces facing away from the sun turn black there while the reference shows them "
         "lit by the sky: the consistent image is darker on the boat, the classic one may be "
         "brighter or darker depending on ka. (2) **No caustics**: the sun's light reflected "
-        "or refracted by the water onto the hull exists only in the reference. (3) The "
-        "specular lobe is the same **normalised Phong** lobe in both (the `whitted_material` "
-        "BSDF is Phong under `path` too); classic Whitted uses the unnormalised "
-        "ks·(R·V)^p of the original, so highlights differ in strength. (4) **Fresnel**: the "
+        "or refracted by the water onto the hull exists only in the reference. (3) **Phong "
+        "instead of microfacets**: Whitted shades the original's Phong lobe — the "
+        "unnormalised ks·(R·V)^p in the classic mode, normalised Phong in the consistent "
+        "mode — while the reference's boat is made of stock Mitsuba BSDFs with the same lobe "
+        "weights (`render.boat_bsdf = \"microfacet\"`: Lambert, a Beckmann microfacet lobe "
+        "of α = 1/√(2p + 1) with shadowing-masking, a perfect mirror), the model `oceanboat "
+        "export` writes too; highlights differ in shape and strength. (4) **Fresnel**: the "
         "boat's mirror term is a fixed kr in both; on the water both use the exact "
         "dielectric Fresnel term.",
         "",

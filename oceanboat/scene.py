@@ -57,6 +57,10 @@ class RenderSettings:
     consistent: bool = param(False, "bool", "physically consistent Whitted mode (no ambient, "
                              "normalised lobes, Fresnel): matches the path tracer")
     aovs: bool = param(False, "bool", "add depth, normal and boat-mask layers to the EXR")
+    boat_bsdf: str = param("phong", "choice", "boat materials: the original's Phong model, "
+                           "or stock Mitsuba microfacet BSDFs with the same lobe weights "
+                           "(path only; the reference of compare and export)",
+                           choices=("phong", "microfacet"))
 
 
 @dataclass(frozen=True)
@@ -333,6 +337,10 @@ def _check_constraints(scene: Scene) -> None:
                              other="sun.distance", other_value=scene.sun.distance)
     for name in ("material", "sail_material", "mast_material"):
         getattr(b, name).check(f"boat.{name}")
+    r = scene.render
+    if r.boat_bsdf == "microfacet" and r.integrator != "path":
+        raise ParameterError("render.boat_bsdf", r.boat_bsdf, "microfacet_needs_path",
+                             other="render.integrator", other_value="path")
 
 
 def scene_from_dict(data: dict, base_dir: str | Path | None = None) -> Scene:

@@ -64,6 +64,8 @@ NOISE_KINDS = ("value", "gradient")
 #: fully present below 1/4 lattice cell per pixel footprint, gone at one cell per
 #: footprint. The plugin and the exported height maps both use them.
 FADE_START, FADE_END = 0.25, 1.0
+#: Smallest |cos θ| (camera height / distance) that stretches the footprint at grazing angles.
+MIN_COS = 1e-4
 
 
 def cox_munk_mss(wind_speed):
@@ -184,7 +186,7 @@ def water_bsdf_dict(*, color, ior: float = 1.333, noise: str = "value", octaves:
                     amplitude: float | None = None, wind_speed: float = 5.0,
                     wind_direction_deg: float = 0.0, rotation_deg: float = 0.0,
                     time: float = 0.0, seed: int = 0, footprint_per_metre: float = 0.0,
-                    origin=(0.0, 0.0), anisotropic: bool = True) -> dict:
+                    camera=(0.0, 0.0, 0.0), anisotropic: bool = True) -> dict:
     """The Mitsuba dict of the ``perlin_water`` BSDF for the scene's water.
 
     Parameters
@@ -220,9 +222,10 @@ def water_bsdf_dict(*, color, ior: float = 1.333, noise: str = "value", octaves:
     footprint_per_metre
         Pixel footprint per metre of distance [rad], ≈ fov / width, for the
         far-field fading of fine octaves; 0 disables the fading.
-    origin
-        World (x, z) [m] near which float precision is best (the camera); the
-        pattern does not depend on it.
+    camera
+        Camera position (x, y, z) [m] (``camera.position``): the fading uses
+        the camera's pixel footprint on the sea at each point, whichever ray
+        meets it, and float precision is best near it.
     anisotropic
         Stretch the pattern along the wind per Cox–Munk's upwind/crosswind ratio.
 
@@ -277,6 +280,7 @@ def water_bsdf_dict(*, color, ior: float = 1.333, noise: str = "value", octaves:
         "time": time,
         "seed": seed,
         "footprint_per_metre": footprint_per_metre,
-        "origin_x": float(origin[0]),
-        "origin_z": float(origin[1]),
+        "camera_x": float(camera[0]),
+        "camera_y": float(camera[1]),
+        "camera_z": float(camera[2]),
     }

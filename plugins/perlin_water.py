@@ -53,13 +53,20 @@ Perlin bump water (:monosp:`perlin_water`)
    - Seed of the per-octave lattice offsets and rotations. (Default: 0)
  * - footprint_per_metre
    - |float|
-   - Pixel footprint per metre of ray distance (≈ camera fov / width, rad).
-     Octaves finer than the footprint are faded out (no sparkle or moiré
-     near the horizon); 0 turns the fading off. (Default: 0)
- * - origin_x, origin_z
+   - Pixel footprint per metre of distance from the camera (≈ camera fov /
+     width, rad). Octaves finer than the camera's pixel footprint on the sea
+     are faded out (no sparkle or moiré near the horizon); 0 turns the fading
+     off. (Default: 0)
+ * - camera_x, camera_y, camera_z
    - |float|
-   - World point [m] near which float precision is best (e.g. the camera);
-     the pattern does not depend on it. (Default: 0, 0)
+   - Camera position [m]. A point of the sea at distance d from it has the
+     footprint d·footprint_per_metre / max(|camera_y|/d, 10⁻⁴) (the camera
+     ray's, stretched by its grazing angle) for every ray that meets it, so
+     the fading depends on the position only: the sea seen in a reflection
+     on the boat is the sea the camera sees, and a baked bitmap can hold it
+     (``oceanboat export``). The noise is evaluated relative to (camera_x,
+     camera_z) for float precision; the pattern does not depend on that.
+     (Default: 0, 0, 0)
 
 The noise is evaluated at the world position ``si.p`` (x, z in metres), not at
 the uv of the surface. The shading normal is that of the height field
@@ -68,15 +75,19 @@ gradient of H. This is the central-difference form of SPEC §6,
 n' = normalize(n + A·(h(x−δ, z) − h(x+δ, z), 0, h(x, z−δ) − h(x, z+δ))), with
 h = H, A = a / 2δ and δ → 0 (the tests show the two agree).
 
-Like stock ``bumpmap``, the BSDF rotates ``wi`` into the perturbed frame,
-samples an exact Fresnel dielectric there (as stock ``dielectric``), rotates
-``wo`` back and rejects samples that change hemisphere between the two
-frames, so the integrator only ever sees the unperturbed ``si.sh_frame``.
-Unlike ``bumpmap`` it also rejects samples whose ``wi`` is on different sides
-of the two frames (a bump facing away from the viewer at grazing angles):
-their "reflection" would head into the water. Such lanes carry weight 0.
-Both lobes are Dirac deltas: ``eval`` and ``pdf`` are 0. In radiance mode
-transmission is scaled by η_ti² (as ``dielectric``).
+Like stock ``normalmap``/``bumpmap``, the BSDF rotates ``wi`` into the
+perturbed frame, samples an exact Fresnel dielectric there (as stock
+``dielectric``), rotates ``wo`` back and rejects samples that change
+hemisphere between the two frames (weight 0), so the integrator only ever
+sees the unperturbed ``si.sh_frame``. A perturbed normal that faces away
+from ``wi`` (a steep bump seen from behind at grazing angles, which the
+viewer cannot see: it sees the front of the wave) is mirrored about the
+unperturbed normal, as stock ``normalmap`` does (``flip_invalid_normals``,
+after Schüssler et al. 2017). The first version rejected those samples
+instead: black streaks on the near water at grazing angles (24 % of camera
+samples 17–30 m away at 640×360, where stock rejected 14 %). Both lobes are
+Dirac deltas: ``eval`` and ``pdf`` are 0. In radiance mode transmission is
+scaled by η_ti² (as ``dielectric``).
 
 Attributes for the Whitted integrator (:mod:`oceanboat.plugins.attributes`):
 ka = kd = ks = phong_exponent = kr = kt = 0, ``ior`` = int_ior, ``fresnel``
@@ -95,13 +106,10 @@ from oceanboat.plugins import noise_kernel
 from oceanboat.plugins.attributes import ATTRIBUTES
 
 from oceanboat.noise import octave_lattices
-from oceanboat.water import FADE_END, FADE_START, octave_drift
-
-#: Smallest |cos θ| used to stretch the footprint at grazing angles.
-MIN_COS = 1e-4
+from oceanboat.water import FADE_END, FADE_START, MIN_COS, octave_drift
 
 _SCALAR_PARAMETERS = ("amplitude", "wind_angle", "stretch_along", "stretch_across", "time",
-                      "footprint_per_metre", "origin_x", "origin_z", "int_ior")
+                      "footprint_per_metre", "camera_x", "camera_y", "camera_z", "int_ior")
 
 
 class PerlinWater(mi.BSDF):
@@ -125,7 +133,7 @@ class PerlinWater(mi.BSDF):
         else:
             self.color = mi.load_dict({"type": "rgb", "value": [0.02, 0.08, 0.12]})
         defaults = dict(amplitude=0.05, wind_angle=0.0, stretch_along=1.0, stretch_across=1.0,
-                        time=0.0, footprint_per_metre=0.0, origin_x=0.0, origin_z=0.0,
+                        time=0.0, footprint_per_metre=0.0, camera_x=0.0, camera_y=0.0, camera_z=0.0,
                         int_ior=1.333)
         for name in _SCALAR_PARAMETERS:
             setattr(self, name, mi.Float(float(props.get(name, defaults[name]))))
@@ -157,36 +165,46 @@ class PerlinWater(mi.BSDF):
         lattices = octave_lattices(octaves=self.octaves, persistence=self.persistence,
                                    frequency=self.frequency, seed=self.seed,
                                    angle_deg=scalars["wind_angle"], stretch=stretch, drift=drift,
-                                   origin=(scalars["origin_x"], scalars["origin_z"]))
+                                   origin=(scalars["camera_x"], scalars["camera_z"]))
         self.lattices = [noise_kernel.KernelLattice.from_lattice(lat) for lat in lattices]
 
     # -- the perturbed frame -------------------------------------------------
 
     def height_gradient(self, si, active=True):
         """a·(∂H/∂x, ∂H/∂z) [dimensionless slope] at ``si.p``, with far-field fading."""
-        footprint = (si.t * self.footprint_per_metre
-                     / dr.maximum(dr.abs(mi.Frame3f.cos_theta(si.wi)), MIN_COS))
-        # si.t is infinite on invalid lanes; keep the fade finite there.
+        x = si.p.x - self.camera_x
+        z = si.p.z - self.camera_z
+        height = dr.abs(self.camera_y)
+        distance = dr.maximum(dr.sqrt(x * x + height * height + z * z), 1e-6)
+        footprint = (distance * self.footprint_per_metre
+                     / dr.maximum(height / distance, MIN_COS))
+        # si.p is not finite on invalid lanes; keep the fade finite there.
         footprint = dr.select(dr.isfinite(footprint), footprint, 0.0)
         weights = []
         for lat in self.lattices:
             t = dr.clip((footprint * lat.wavenumber - FADE_START) / (FADE_END - FADE_START),
                         0.0, 1.0)
             weights.append(self.amplitude * (1.0 - t * t * (3.0 - 2.0 * t)))
-        x = si.p.x - self.origin_x
-        z = si.p.z - self.origin_z
         _, gx, gz = noise_kernel.fractal_noise(x, z, self.lattices, kind=self.noise,
                                                smoothing=self.smoothing, perm=self.perm,
                                                weights=weights)
         return gx, gz
 
     def perturbed_normal(self, si, active=True):
-        """World-space normal of the height field, on the side of ``si.n``."""
+        """World-space normal of the height field, on the side of ``si.n``, facing ``si.wi``.
+
+        A normal facing away from ``wi`` is mirrored about the unperturbed
+        normal n: n' → 2(n'·n)n − n' (stock ``normalmap``'s flip).
+        """
         gx, gz = self.height_gradient(si, active)
         n = si.sh_frame.n
         up = n.y
         normal = dr.normalize(mi.Vector3f(n.x - up * gx, n.y, n.z - up * gz))
-        return dr.select(dr.dot(normal, si.n) < 0.0, -normal, normal)
+        normal = dr.select(dr.dot(normal, si.n) < 0.0, -normal, normal)
+        wi = si.to_world(si.wi)
+        facing_away = mi.Frame3f.cos_theta(si.wi) * dr.dot(wi, normal) <= 0.0
+        mirrored = 2.0 * dr.dot(normal, n) * n - normal
+        return dr.select(facing_away, mirrored, normal)
 
     # -- BSDF interface ----------------------------------------------------
 
@@ -221,12 +239,9 @@ class PerlinWater(mi.BSDF):
             weight = dr.select(selected_t, weight * dr.square(eta_ti), weight)
 
         # Back to the unperturbed frame; reject samples whose side differs
-        # between the two frames (as stock bumpmap), and also those whose wi
-        # does (a back-facing bump seen at grazing angles: it is shadowed, and
-        # its "reflection" would go into the water).
+        # between the two frames (as stock normalmap/bumpmap).
         bs.wo = si.to_local(frame.to_world(wo))
-        valid = (active & (mi.Frame3f.cos_theta(wo) * mi.Frame3f.cos_theta(bs.wo) > 0.0)
-                 & (cos_theta_i * mi.Frame3f.cos_theta(si.wi) > 0.0))
+        valid = active & (mi.Frame3f.cos_theta(wo) * mi.Frame3f.cos_theta(bs.wo) > 0.0)
         bs.pdf = dr.select(valid, bs.pdf, 0.0)
         return bs, mi.Color3f(dr.select(valid, weight, 0.0))
 

@@ -15,20 +15,22 @@ from oceanboat import export
 from oceanboat import mitsuba_scene as ms
 from oceanboat.scene import apply_overrides, default_scene
 
-SIZE = {"render.width": 64, "render.height": 36, "render.integrator": "path"}
-SPP = 32
-#: Export agreement: the mean absolute difference of the displayed values
-#: (oceanboat.outputs.display_rgb) between stock and oceanboat path renders may
-#: exceed that between two oceanboat renders of different seeds (pure noise)
-#: by this factor, plus this slack (the bake's bilinear gradient and the
-#: Beckmann-for-Phong boat lobes).
-NOISE_FACTOR, SLACK = 1.3, 0.01
-#: Tolerance on the mean displayed value of the whole image (relative).
-MEAN_RTOL = 0.03
-#: Near-field water (bottom sixth of the image, ~14–20 m, where the plugin's
-#: fading is under way): difference ≤ NEAR_FACTOR × noise there. Measured at
-#: 64×36, 32 spp: normalmap 0.0091 vs noise 0.0082; the old bumpmap bake 0.0184.
-NEAR_FACTOR = 1.5
+SIZE = {"render.width": 128, "render.height": 72, "render.integrator": "path",
+        "render.boat_bsdf": "microfacet", "render.aovs": True}
+SPP = 36
+#: Agreement within noise, per region (boat, water, sky, near water): the mean
+#: absolute difference of the displayed values (oceanboat.outputs.display_rgb)
+#: between the stock render and oceanboat's may exceed that between two
+#: oceanboat renders of different seeds (pure noise) by this factor. Measured at
+#: 128×72: ≤ 1.06 at 36 spp; at 4096 spp 0.98–1.13 (benchmarks/export_agreement.py),
+#: where the bilinear bake of 1.5 texels per footprint had left 1.4 on the water.
+NOISE_FACTOR = 1.2
+#: Plus this share of the region's mean: the sky is nearly noise-free (mean
+#: |Δ| 1e-4 of 0.32), and its horizon pixels see the far sea through two
+#: different meshes of the same plane.
+SLACK = 1e-3
+#: Tolerance on each region's mean displayed value (relative).
+MEAN_RTOL = 0.02
 
 STOCK = textwrap.dedent("""
     import sys
@@ -61,11 +63,6 @@ def test_baked_height_matches_the_plugin_gradient(mi):
     assert np.sqrt(np.mean((gx - hx) ** 2 + (gz - hz) ** 2)) < 0.01 * scale
 
 
-def test_phong_to_beckmann():
-    assert export.phong_to_beckmann(0.0) == pytest.approx(1.0)
-    assert export.phong_to_beckmann(60.0) == pytest.approx(1 / np.sqrt(121))
-
-
 @pytest.fixture(scope="module")
 def exported(mi, tmp_path_factory):
     out = tmp_path_factory.mktemp("export")
@@ -88,6 +85,7 @@ def test_xml_is_well_formed_with_relative_paths(exported):
 
 def test_stock_mitsuba_renders_the_export_like_oceanboat_path(mi, exported, tmp_path):
     """Fresh interpreter, no oceanboat: mi.load_file + render, then compare within noise."""
+    from oceanboat.comparison import region_masks
     from oceanboat.llvm import find_llvm
     from oceanboat.outputs import display_rgb
     from oceanboat.rendering import Renderer
@@ -100,44 +98,52 @@ def test_stock_mitsuba_renders_the_export_like_oceanboat_path(mi, exported, tmp_
                          cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr[-2000:]
     assert "IMPORTED []" in run.stdout  # oceanboat never entered the subprocess
-    stock = np.load(result)
+    stock = np.load(result)[..., :3]
     renderer = Renderer(scene)
-    ours_a = renderer.render(seed=1, spp=SPP).image
-    ours_b = renderer.render(seed=2, spp=SPP).image
+    first = renderer.render(seed=1, spp=SPP)
+    second = renderer.render(seed=2, spp=SPP)
     shown = {name: display_rgb(image) for name, image in
-             (("stock", stock), ("a", ours_a), ("b", ours_b))}
+             (("stock", stock), ("a", first.image), ("b", second.image))}
     assert shown["stock"].shape == shown["a"].shape
-    assert shown["stock"].mean() == pytest.approx(shown["a"].mean(), rel=MEAN_RTOL)
-    noise = np.mean(np.abs(shown["a"] - shown["b"]))
-    difference = np.mean(np.abs(shown["stock"] - shown["a"]))
-    assert difference <= NOISE_FACTOR * noise + SLACK, (difference, noise)
-    rows = slice(5 * scene.render.height // 6, None)
-    near_noise = np.mean(np.abs(shown["a"] - shown["b"])[rows])
-    near = np.mean(np.abs(shown["stock"] - shown["a"])[rows])
-    assert near <= NEAR_FACTOR * near_noise, (near, near_noise)
+    masks = region_masks(scene, first.layers, renderer.mi)
+    near = np.zeros_like(masks["water"])
+    near[5 * scene.render.height // 6:] = True
+    masks["near water"] = masks["water"] & near
+    for name in ("all", "boat", "water", "near water", "sky"):
+        m = masks[name]
+        assert m.sum() > 100, name
+        noise = np.abs(shown["a"] - shown["b"])[m].mean()
+        difference = np.abs(shown["stock"] - shown["a"])[m].mean()
+        slack = SLACK * shown["a"][m].mean()
+        assert difference <= NOISE_FACTOR * noise + slack, (name, difference, noise)
+        assert shown["stock"][m].mean() == pytest.approx(shown["a"][m].mean(), rel=MEAN_RTOL), name
 
 
-def test_baked_slope_matches_the_plugin_with_fading_for_camera_rays(mi):
-    """export.water_slope = perlin_water's faded slope at camera-ray hits (si.t, cos θ)."""
+def test_baked_normals_are_the_plugins(mi, exported):
+    """Each texel of a normal map decodes to perlin_water's own normal at its centre."""
     import drjit as dr
 
-    scene = apply_overrides(default_scene(), SIZE)
+    scene, path = exported
     water = ms.water_bsdf(scene)
+    radii, n = export.ring_layout(scene, water)
+    cx, _, cz = scene.camera.position
     bsdf = mi.load_dict(water)
-    cam = np.array(scene.camera.position, dtype=float)
     rng = np.random.default_rng(5)
-    r, phi = rng.uniform(8.0, 30.0, 400), rng.uniform(0.0, 2 * np.pi, 400)
-    x, z = cam[0] + r * np.cos(phi), cam[2] + r * np.sin(phi)
-    t = np.sqrt(r * r + cam[1] ** 2)
-    si = dr.zeros(mi.SurfaceInteraction3f, 400)
-    si.p = mi.Point3f(x.astype(np.float32), 0.0, z.astype(np.float32))
-    si.t = mi.Float(t.astype(np.float32))
-    si.wi = mi.Vector3f(0.0, np.sqrt(1 - (cam[1] / t) ** 2), cam[1] / t)
-    gx, gz = (np.array(g) for g in bsdf.height_gradient(si))
-    hx, hz = export.water_slope(water, x, z, camera=cam)
-    scale = np.sqrt(np.mean(gx ** 2 + gz ** 2))
-    assert scale > 0.01  # the fade has left octaves to compare
-    assert np.sqrt(np.mean((gx - hx) ** 2 + (gz - hz) ** 2)) < 0.01 * scale
+    for k, outer in enumerate(radii):
+        texels = np.array(mi.Bitmap(str(path.parent / f"textures/water_normal_{k}.exr")))
+        assert texels.shape == (n, n, 3)
+        row, col = rng.integers(0, n, 300), rng.integers(0, n, 300)
+        texel = 2.0 * outer / n
+        x = cx - outer + (col + 0.5) * texel
+        z = cz - outer + (row + 0.5) * texel
+        local = 2.0 * texels[row, col] - 1.0  # (s, t, n) = (+x, −z, +y)
+        baked = np.stack([local[:, 0], local[:, 2], -local[:, 1]])
+        si = dr.zeros(mi.SurfaceInteraction3f, 300)
+        si.p = mi.Point3f(x.astype(np.float32), 0.0, z.astype(np.float32))
+        si.n = mi.Normal3f(0.0, 1.0, 0.0)
+        si.sh_frame = mi.Frame3f(si.n)
+        si.wi = mi.Vector3f(0.0, 0.0, 1.0)  # seen from above: no view-dependent flip
+        np.testing.assert_allclose(baked, np.array(bsdf.perturbed_normal(si)), atol=1e-5)
 
 
 def test_export_rejects_an_unknown_water_map(mi, tmp_path):

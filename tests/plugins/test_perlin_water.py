@@ -193,6 +193,21 @@ def test_normal_stays_on_the_side_of_si_n(mi, water_bsdf):
     assert np.all(n[1] < 0)
 
 
+def test_normals_face_the_viewer_at_grazing_angles(mi, water_bsdf, rng):
+    """A bump seen from behind is mirrored about n (stock normalmap's flip): same tilt."""
+    x, z = rng.uniform(-20, 20, 4000), rng.uniform(-20, 20, 4000)
+    steep = normals(water_bsdf, surface(mi, x, z, wi=(0.0, 0.0, 1.0)))
+    wi = np.array([0.999, 0.0, 0.0447])  # 2.6° above the plane, local (s, t, n)
+    grazing = normals(water_bsdf, surface(mi, x, z, wi=tuple(float(c) for c in wi)))
+    world_wi = np.array([wi[0], wi[2], -wi[1]])  # Frame3f(+y): s = +x, t = −z
+    facing = world_wi @ grazing
+    assert np.all(facing > 0.0)
+    flipped = (world_wi @ steep) <= 0.0
+    assert 0.01 < flipped.mean() < 0.5  # the flip happens, and not everywhere
+    np.testing.assert_allclose(grazing[1], steep[1], atol=1e-6)  # n'·n unchanged
+    np.testing.assert_allclose(grazing[:, ~flipped], steep[:, ~flipped], atol=1e-6)
+
+
 # -- Cox–Munk from the plugin's own normals ------------------------------------------
 
 
@@ -427,7 +442,8 @@ def test_matches_stock_bumpmap_on_a_baked_height_field(mi, top_view, kind):
 def grazing(mi):
     """Camera 2 m above the sea looking at the horizon; fading from the pixel angle."""
     width = 96
-    d = water.water_bsdf_dict(**WATER, footprint_per_metre=math.radians(50.0) / width)
+    d = water.water_bsdf_dict(**WATER, footprint_per_metre=math.radians(50.0) / width,
+                              camera=(0.0, 2.0, 0.0))
     view = dict(eye=[0.0, 2.0, 0.0], target=[100.0, 1.0, 30.0], fov=50.0, width=width,
                 height=48, spp=4)
     return mi.load_dict(scene(mi, d, **view)), d
@@ -470,11 +486,30 @@ def test_far_water_is_faded_flat(mi, grazing):
     assert far < 0.01 * near
 
 
+def test_fading_depends_on_the_position_only(mi, rng):
+    """A point's normal is the camera's view of it, whichever ray meets it (t, wi).
+
+    So the sea reflected in the hull is the sea the camera sees, and a baked map
+    can hold it; the fade still grows with the distance from the camera.
+    """
+    d = water.water_bsdf_dict(**WATER, footprint_per_metre=2e-3, camera=(1.0, 2.5, -3.0))
+    bsdf = mi.load_dict(d)
+    x, z = 1.0 + rng.uniform(5, 40, 300), -3.0 + rng.uniform(-20, 20, 300)
+    camera_ray = normals(bsdf, surface(mi, x, z, wi=(0.1, 0.2, 0.97), t=40.0))
+    boat_ray = normals(bsdf, surface(mi, x, z, wi=(-0.2, 0.0, 0.98), t=1.5))
+    np.testing.assert_array_equal(camera_ray, boat_ray)
+    tilt = lambda n: np.mean((n[0] ** 2 + n[2] ** 2) / n[1] ** 2)  # noqa: E731
+    near = normals(bsdf, surface(mi, 1.0 + rng.uniform(3, 6, 300), rng.uniform(-3, 3, 300)))
+    far = normals(bsdf, surface(mi, 1.0 + rng.uniform(60, 80, 300), rng.uniform(-3, 3, 300)))
+    assert tilt(far) < 0.5 * tilt(near)
+
+
 def test_far_away_points_are_finite(mi):
     """No precision trouble at 10⁵–10⁶ m, fading on or off."""
     xs = np.array([1e5, -3e5, 7e5, 9.9e5])
     for footprint in (0.0, 1e-3):
-        bsdf = mi.load_dict(water.water_bsdf_dict(**WATER, footprint_per_metre=footprint))
+        bsdf = mi.load_dict(water.water_bsdf_dict(**WATER, footprint_per_metre=footprint,
+                                                  camera=(0.0, 2.0, 0.0)))
         n = normals(bsdf, surface(mi, xs, -xs[::-1], wi=(0.999, 0.0, 0.0447), t=np.abs(xs)))
         assert np.all(np.isfinite(n))
         np.testing.assert_allclose(np.linalg.norm(n, axis=0), 1.0, atol=1e-5)
