@@ -120,8 +120,8 @@ def markdown(result: dict) -> str:
         "unnormalised ks·(R·V)^p in the classic mode, normalised Phong in the consistent "
         "mode — while the reference's boat is made of stock Mitsuba BSDFs with the same lobe "
         "weights (`render.boat_bsdf = \"microfacet\"`: Lambert, a Beckmann microfacet lobe "
-        "of α = 1/√(2p + 1) with shadowing-masking, a perfect mirror), the model `oceanboat "
-        "export` writes too; highlights differ in shape and strength. (4) **Fresnel**: the "
+        "of α = 1/√(2p + 1) with shadowing-masking, a near-perfect mirror of α = 10⁻³), the "
+        "model `oceanboat export` writes too; highlights differ in shape and strength. (4) **Fresnel**: the "
         "boat's mirror term is a fixed kr in both; on the water both use the exact "
         "dielectric Fresnel term.",
         "",
