@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from oceanboat.errors import OceanboatError
+from oceanboat.errors import OceanboatError, ParameterError
 from oceanboat.wind import BoatState, initial_state, trajectory
 
 #: Least number of digits in frame file names (more when the count needs them).
@@ -346,8 +346,6 @@ def _validated(scene, pose: FramePose):
 
 def check_video_path(video, fps: float, parameter: str = "--video") -> Path:
     """Refuse a video path that is not ``.mp4`` / ``.gif``, or a GIF faster than 50 fps."""
-    from oceanboat.errors import ParameterError
-
     path = Path(video)
     suffix = path.suffix.lower()
     if suffix not in VIDEO_SUFFIXES:
@@ -448,7 +446,8 @@ def _progress_bar(total: int, initial: int, enabled: bool):
 
 
 def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool = True,
-            overwrite: bool = False) -> AnimationResult:
+            overwrite: bool = False, dask: str | None = None,
+            workers: int | None = None) -> AnimationResult:
     """Render the scene's animation into numbered PNG frames, and optionally a video.
 
     Parameters
@@ -472,6 +471,13 @@ def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool 
         Show a progress bar with ETA on stderr (only when it is a terminal).
     overwrite
         Render every frame again over existing ones.
+    dask
+        Render the frames on Dask (:mod:`oceanboat.cluster`): ``"local"`` for
+        worker processes on this machine, or a scheduler address
+        (``tcp://host:8786``; the workers must see ``out_dir`` and the scene's
+        files at the same paths). None (default): in this process.
+    workers
+        Local worker processes with ``dask="local"`` (default: one per two cores).
 
     Returns
     -------
@@ -484,13 +490,14 @@ def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool 
         takes a parameter out of its range (e.g. ``boat.position``), before
         anything is written.
     OceanboatError
-        ``frames_exist``; ``not_a_folder``; ``video_failed``.
+        ``frames_exist``; ``not_a_folder``; ``video_failed``; ``dask_unreachable``.
 
     Notes
     -----
-    The Mitsuba scene is loaded once (:class:`oceanboat.rendering.Renderer`);
-    each further frame is an in-place parameter update, so the compiled
-    kernels are reused. Every frame uses the sampler seed ``render.seed``.
+    The Mitsuba scene is loaded once (:class:`oceanboat.rendering.Renderer`),
+    once per worker on Dask; each further frame is an in-place parameter
+    update, so the compiled kernels are reused. Every frame uses the sampler
+    seed ``render.seed``, so a frame is the same wherever it is rendered.
     """
     import time
 
@@ -499,6 +506,8 @@ def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool 
 
         scene = scene_from_dict(dict(scene))
     out_dir = Path(out_dir)
+    if workers is not None and dask != "local":
+        raise ParameterError("--workers", workers, "workers_local_only")
     video_path = None if video is None else check_video_path(video, scene.animation.fps)
     if out_dir.exists() and not out_dir.is_dir():
         raise OceanboatError("not_a_folder", path=str(out_dir))
@@ -518,7 +527,18 @@ def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool 
     kept = sorted(set(range(n)) - set(pending))
     timings: list[FrameTiming] = []
     build_s = 0.0
-    if pending:
+    if pending and dask is not None:
+        from oceanboat import cluster
+
+        client = cluster.open_client(dask, workers)
+        try:
+            with _progress_bar(n, len(kept), progress) as bar:
+                timings = cluster.animate_frames(
+                    client, scene, [(i, frame_scene(scene, poses[i], draft=draft)) for i in pending],
+                    n, out_dir, lambda: bar.update(1))
+        finally:
+            cluster.close_client(client)
+    elif pending:
         from oceanboat.rendering import Renderer
 
         start = time.perf_counter()
@@ -566,7 +586,9 @@ def animate_cli(args, scene_factory, lang: str) -> AnimationResult:
     """
     import sys
 
+    from oceanboat.cluster import MAX_LOCAL_WORKERS as MAX_WORKERS
     from oceanboat.i18n import translate
+    from oceanboat.params import parse_count
     from oceanboat.scene import parse_override
 
     extra = {}
@@ -578,7 +600,8 @@ def animate_cli(args, scene_factory, lang: str) -> AnimationResult:
             key, value = parse_override(f"animation.{name}={text}")
             extra[key] = value
     scene = scene_factory(args, extra)
-    result = animate(scene, args.output, video=args.video, resume=args.resume, progress=True)
+    result = animate(scene, args.output, video=args.video, resume=args.resume, progress=True,
+                     dask=args.dask, workers=parse_count(args.workers, "--workers", 1, MAX_WORKERS))
     lines = [translate("animation_done", lang, rendered=len(result.rendered),
                        kept=len(result.kept), path=str(result.out_dir))]
     if result.video is not None:

@@ -64,6 +64,12 @@ HELP = {
     "bench": {"en": "benchmark render time against pixel count", "ru": "замерить время построения от числа пикселей"},
     "quick": {"en": "a short run (under 2 minutes)", "ru": "короткий прогон (меньше 2 минут)"},
     "outdir": {"en": "output folder", "ru": "выходная папка"},
+    "dask": {"en": "render on Dask: 'local' (the default with no ADDRESS) starts worker processes "
+                   "here; an address such as tcp://host:8786 uses that scheduler",
+             "ru": "строить на Dask: 'local' (по умолчанию без АДРЕСА) запускает рабочие процессы "
+                   "здесь; адрес вида tcp://host:8786 — этот планировщик"},
+    "workers": {"en": "worker processes of the local Dask cluster (default: one per two cores)",
+                "ru": "рабочих процессов локального кластера Dask (по умолчанию: по одному на два ядра)"},
     "spp": {"en": "samples per pixel", "ru": "выборок на пиксел"},
     "ref_spp": {"en": "samples per pixel of the reference", "ru": "выборок на пиксел для эталона"},
 }
@@ -71,6 +77,11 @@ HELP = {
 
 def _h(key: str, lang: str) -> str:
     return HELP[key][lang]
+
+
+def _dask_arguments(parser: argparse.ArgumentParser, lang: str) -> None:
+    parser.add_argument("--dask", nargs="?", const="local", metavar="ADDRESS", help=_h("dask", lang))
+    parser.add_argument("--workers", metavar="N", help=_h("workers", lang))
 
 
 def _scene_arguments(parser: argparse.ArgumentParser, lang: str) -> None:
@@ -92,6 +103,7 @@ def build_parser(lang: str) -> argparse.ArgumentParser:
     _scene_arguments(p, lang)
     p.add_argument("-o", "--output", default="oceanboat.png", help=_h("render_out", lang))
     p.add_argument("--aovs", action="store_true", help=_h("aovs", lang))
+    _dask_arguments(p, lang)
 
     p = sub.add_parser("validate", help=_h("validate", lang), description=_h("validate", lang))
     _scene_arguments(p, lang)
@@ -120,6 +132,7 @@ def build_parser(lang: str) -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, help=_h("anim_out", lang))
     p.add_argument("--video", help=_h("video", lang))
     p.add_argument("--resume", action="store_true", help=_h("resume", lang))
+    _dask_arguments(p, lang)
 
     p = sub.add_parser("compare", help=_h("compare", lang), description=_h("compare", lang))
     _scene_arguments(p, lang)
@@ -154,12 +167,26 @@ def _say(lang: str, key: str, **fields) -> None:
 
 
 def _cmd_render(args: argparse.Namespace, lang: str) -> None:
+    from oceanboat import cluster
     from oceanboat.outputs import check_image_path
+    from oceanboat.params import parse_count
     from oceanboat.rendering import render
 
     output = check_image_path(args.output)
     scene = _scene(args, {"render.aovs": True} if args.aovs else None)
-    result = render(scene)
+    workers = parse_count(args.workers, "--workers", 1, cluster.MAX_LOCAL_WORKERS)
+    if args.dask is None:
+        if workers is not None:
+            from oceanboat.errors import ParameterError
+
+            raise ParameterError("--workers", workers, "workers_local_only")
+        result = render(scene)
+    else:
+        client = cluster.open_client(args.dask, workers)
+        try:
+            result = cluster.render_bands(client, scene)
+        finally:
+            cluster.close_client(client)
     if result.nonfinite_pixels:
         from oceanboat.i18n import translate
 

@@ -40,14 +40,13 @@ from __future__ import annotations
 import json
 import math
 import time
-import tomllib
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
 from oceanboat import outputs
-from oceanboat.errors import ParameterError
+from oceanboat.params import check_count, parse_count
 from oceanboat.scene import Scene
 
 #: ε of the relative MSE, in display-linear units (white Lambert under 1 kW m⁻² = 1).
@@ -294,14 +293,6 @@ def save_heat_map(path: Path, values: np.ndarray, label: str, title: str,
 
 # -- the comparison ----------------------------------------------------------------------------
 
-def _check_count(value, parameter: str, low: int, high: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ParameterError(parameter, value, "integer")
-    if not low <= value <= high:
-        raise ParameterError(parameter, value, "integer_range", low=low, high=high)
-    return int(value)
-
-
 def _finite(data):
     """Replace non-finite floats by None so that metrics.json is strict JSON."""
     if isinstance(data, dict):
@@ -343,8 +334,8 @@ def compare(scene: Scene, out_dir: str | Path, *, spp: int | None = None,
     from oceanboat import report
     from oceanboat.rendering import Renderer
 
-    spp = _check_count(scene.render.spp if spp is None else spp, "--spp", *SPP_RANGE)
-    ref_spp = _check_count(max(DEFAULT_REF_SPP, spp) if ref_spp is None else ref_spp,
+    spp = check_count(scene.render.spp if spp is None else spp, "--spp", *SPP_RANGE)
+    ref_spp = check_count(max(DEFAULT_REF_SPP, spp) if ref_spp is None else ref_spp,
                            "--ref-spp", *REF_SPP_RANGE)
     out = Path(out_dir)
     exposure = scene.render.exposure
@@ -426,17 +417,6 @@ def compare(scene: Scene, out_dir: str | Path, *, spp: int | None = None,
                                (json.dumps(result, indent=1) + "\n").encode("utf-8"))
     outputs.atomic_write_bytes(out / "report.md", report.markdown(result).encode("utf-8"))
     return result
-
-
-def parse_count(text: str | None, parameter: str, low: int, high: int) -> int | None:
-    """A command-line count, read as a TOML integer (``None`` stays ``None``)."""
-    if text is None:
-        return None
-    try:
-        value = tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        raise ParameterError(parameter, text, "integer") from None
-    return _check_count(value, parameter, low, high)
 
 
 def compare_cli(args, scene_factory: Callable, lang: str = "en") -> dict:

@@ -101,6 +101,18 @@ MESSAGES: dict[str, dict[str, str]] = {
         "en": "please enter a file name ending in {choices}",
         "ru": "введите имя файла с расширением {choices}",
     },
+    "dask_unreachable": {
+        "en": "no Dask scheduler answered at {address} ({detail}); start one (dask scheduler) "
+              "or use --dask local",
+        "ru": "планировщик Dask по адресу {address} не ответил ({detail}); запустите его "
+              "(dask scheduler) или укажите --dask local",
+    },
+    "workers_local_only": {
+        "en": "--workers sets the size of a local cluster (--dask local); a real cluster "
+              "has its own workers",
+        "ru": "--workers задаёт размер локального кластера (--dask local); у настоящего "
+              "кластера свои рабочие процессы",
+    },
     "microfacet_needs_path": {
         "en": "microfacet boat materials need {other} = {other_value}: the Whitted "
               "integrator shades the original's Phong materials only",

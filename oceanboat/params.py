@@ -12,9 +12,12 @@ from __future__ import annotations
 import dataclasses
 import datetime as _dt
 import math
+import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from oceanboat.errors import ParameterError
 
@@ -182,3 +185,23 @@ def check_value(name: str, value: Any, spec: Param, base_dir: Path | None = None
 def to_toml_value(value: Any) -> Any:
     """The value as it is written back to a TOML file (tuples become arrays)."""
     return list(value) if isinstance(value, tuple) else value
+
+
+def check_count(value: Any, parameter: str, low: int, high: int) -> int:
+    """An integer ``low`` ≤ value ≤ ``high`` (a ParameterError naming ``parameter`` otherwise)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ParameterError(parameter, value, "integer")
+    if not low <= value <= high:
+        raise ParameterError(parameter, value, "integer_range", low=low, high=high)
+    return int(value)
+
+
+def parse_count(text: str | None, parameter: str, low: int, high: int) -> int | None:
+    """A command-line count, read as a TOML integer (``None`` stays ``None``)."""
+    if text is None:
+        return None
+    try:
+        value = tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        raise ParameterError(parameter, text, "integer") from None
+    return check_count(value, parameter, low, high)

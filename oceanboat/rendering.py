@@ -149,13 +149,23 @@ class Renderer:
         spp
             Samples per pixel (default: ``render.spp``).
         """
+        return self.render_rows(0, self.scene.render.height, seed=seed, spp=spp)
+
+    def render_rows(self, first_row: int, rows: int, seed: int | None = None,
+                    spp: int | None = None) -> RenderResult:
+        """Render the rows ``first_row`` … ``first_row + rows − 1`` of the picture only.
+
+        The result (``rows`` × width) is those rows of :meth:`render` when the
+        picture is rendered in bands starting there (:mod:`oceanboat.cluster`
+        joins such bands). Parameters as :meth:`render`.
+        """
         r = self.scene.render
         seed = r.seed if seed is None else seed
         spp = r.spp if spp is None else spp
-        channels = self._render_channels(None, seed, spp)
+        channels = self._render_channels(None, seed, spp, first_row, rows)
         rgb = np.stack([channels["R"], channels["G"], channels["B"]], axis=-1)
         if self._aov_integrator is not None:
-            channels = self._render_channels(self._aov_integrator, seed, spp)
+            channels = self._render_channels(self._aov_integrator, seed, spp, first_row, rows)
         layers = {name: values.astype(np.float32) for name, values in channels.items()
                   if name not in ("R", "G", "B")}
         # A NaN or Inf would be a bug in a plugin; the picture never carries one
@@ -165,12 +175,16 @@ class Renderer:
         return RenderResult(rgb.astype(np.float32), layers, self.scene,
                             nonfinite_pixels=int(bad.sum()))
 
-    def _render_channels(self, integrator, seed: int, spp: int) -> dict[str, np.ndarray]:
-        """Every film channel by name (R, G, B and the AOVs), in bands and passes."""
+    def _render_channels(self, integrator, seed: int, spp: int, first: int,
+                         n_rows: int) -> dict[str, np.ndarray]:
+        """Every film channel by name (R, G, B and the AOVs) of rows first … first + n_rows − 1."""
         r = self.scene.render
+        if not (0 <= first and 1 <= n_rows and first + n_rows <= r.height):
+            raise ValueError(f"rows {first}..{first + n_rows - 1} outside 0..{r.height - 1}")
         names = ["R", "G", "B", *(integrator or self.mi_scene.integrator()).aov_names()]
         bands = []
-        for first_row, rows in _bands(r.width, r.height, spp):
+        for offset, rows in _bands(r.width, n_rows, spp):
+            first_row = first + offset
             sensor = self._sensor(first_row, rows)
             total = None
             counts = _passes(r.width, rows, spp)

@@ -11,6 +11,7 @@ import pytest
 
 from oceanboat import comparison as cmp
 from oceanboat.errors import ParameterError
+from oceanboat.params import parse_count
 from oceanboat.scene import apply_overrides, default_scene
 
 #: Tiny scene of the output tests (48×27 pixels).
@@ -66,7 +67,7 @@ def test_reference_noise_estimator_recovers_the_true_noise(rng, spp_a, spp_b):
 def test_bad_counts_name_the_option(text, parameter):
     low, high = cmp.SPP_RANGE if parameter == "--spp" else cmp.REF_SPP_RANGE
     with pytest.raises(ParameterError) as error:
-        cmp.parse_count(text, parameter, low, high)
+        parse_count(text, parameter, low, high)
     assert error.value.parameter == parameter
 
 
