@@ -10,6 +10,7 @@ allowed, and exit status 2 — never a traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 from pathlib import Path
@@ -73,6 +74,47 @@ HELP = {
     "spp": {"en": "samples per pixel", "ru": "выборок на пиксел"},
     "ref_spp": {"en": "samples per pixel of the reference", "ru": "выборок на пиксел для эталона"},
 }
+
+
+#: argparse's own messages in Russian. argparse looks each up through its
+#: module's gettext function ``_`` when it builds a parser or prints usage and
+#: errors; :func:`_argparse_language` answers from this table meanwhile.
+ARGPARSE_RU = {
+    "usage: ": "использование: ",
+    "positional arguments": "позиционные аргументы",
+    "options": "параметры",
+    "show this help message and exit": "показать эту справку и выйти",
+    "show program's version number and exit": "показать версию программы и выйти",
+    "%(prog)s: error: %(message)s\n": "%(prog)s: ошибка: %(message)s\n",
+    "argument %(argument_name)s: %(message)s": "аргумент %(argument_name)s: %(message)s",
+    "the following arguments are required: %s": "не хватает обязательных аргументов: %s",
+    "unrecognized arguments: %s": "неизвестные аргументы: %s",
+    "invalid choice: %(value)r (choose from %(choices)s)":
+        "недопустимое значение: %(value)r (возможны: %(choices)s)",
+    "invalid %(type)s value: %(value)r": "недопустимое значение типа %(type)s: %(value)r",
+    "expected one argument": "ожидается одно значение",
+    "expected at most one argument": "ожидается не больше одного значения",
+    "expected at least one argument": "ожидается хотя бы одно значение",
+    "ambiguous option: %(option)s could match %(matches)s":
+        "неоднозначный параметр: %(option)s подходит к %(matches)s",
+    "not allowed with argument %s": "нельзя вместе с аргументом %s",
+    "one of the arguments %s is required": "нужен один из аргументов %s",
+    "ignored explicit argument %r": "лишнее значение %r",
+}
+
+
+@contextlib.contextmanager
+def _argparse_language(lang: str):
+    """Within the block, argparse speaks ``lang`` (its own words, from :data:`ARGPARSE_RU`)."""
+    if lang != "ru":
+        yield
+        return
+    original = argparse._
+    argparse._ = lambda text: ARGPARSE_RU.get(text) or original(text)
+    try:
+        yield
+    finally:
+        argparse._ = original
 
 
 def _h(key: str, lang: str) -> str:
@@ -302,7 +344,8 @@ def main(argv: list[str] | None = None) -> int:
 
     argv = list(sys.argv[1:] if argv is None else argv)
     lang = detect_language(_language_from_argv(argv))
-    args = build_parser(lang).parse_args(argv)
+    with _argparse_language(lang):
+        args = build_parser(lang).parse_args(argv)
     try:
         COMMANDS[args.command](args, lang)
     except OceanboatError as error:

@@ -92,6 +92,22 @@ def test_russian_messages_with_lang_and_locale(tmp_path, capsys):
 def test_russian_help():
     result = run_cli("--lang", "ru", "render", "--help")
     assert result.returncode == 0 and "файл сцены" in result.stdout
+    # argparse's own words too, not only oceanboat's.
+    assert "использование:" in result.stdout and "показать эту справку" in result.stdout
+    assert "usage:" not in result.stdout and "show this help" not in result.stdout
+
+
+def test_argparse_errors_in_russian_and_english_after(capsys):
+    from oceanboat.cli import main
+
+    with pytest.raises(SystemExit) as exit_:
+        main(["--lang", "ru", "animate"])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert "не хватает обязательных аргументов: -o/--output" in err and "ошибка" in err
+    with pytest.raises(SystemExit):
+        main(["--lang", "en", "animate"])  # argparse is English again
+    assert "the following arguments are required" in capsys.readouterr().err
 
 
 def test_sun_json_is_fast_and_does_not_load_mitsuba():
