@@ -87,6 +87,8 @@ RING_RESOLUTION = (64, 2048)
 TEXELS_PER_FOOTPRINT = 6.0
 #: Most rings (the last ends at R₀·2^(MAX_RINGS−1)).
 MAX_RINGS = 10
+#: Smallest half-size of ring 0 [m], and its ratio to the camera height.
+RING0_MIN, RING0_PER_HEIGHT = 4.0, 4.0
 
 
 # -- the water's height field -------------------------------------------------------------------
@@ -161,7 +163,7 @@ def fade_distance(water: dict, camera_height: float) -> float:
 def ring_layout(scene: Scene, water: dict) -> tuple[list[float], int]:
     """Outer half-sizes [m] of the water rings and the texels per ring side."""
     height = abs(scene.camera.position[1])
-    r0 = sea_mesh.sea_radii(height)[0]  # oceanboat's own central square
+    r0 = max(RING0_MIN, RING0_PER_HEIGHT * height)
     fpm = water["footprint_per_metre"]
     low, high = RING_RESOLUTION
     wanted = TEXELS_PER_FOOTPRINT / fpm if fpm > 0 else high

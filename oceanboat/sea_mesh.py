@@ -1,14 +1,20 @@
-"""The sea surface y = 0 as a triangle mesh of nested square annuli around the camera.
+"""The sea surface y = 0 as a triangle mesh: a square and two square annuli around the camera.
 
 The sea must reach the horizon, 10⁶ m and more away, while the waves near the
 camera are centimetres wide. One rectangle of that size loses the hit point:
-Mitsuba computes it from the rectangle's float32 local coordinates, and for a
-square 2·10⁶ m wide it was off by 7.5 cm (median; 99th percentile 21 cm) 14–20 m
-from the camera in the default scene (measured), enough to move the sun's
-glints and to shift every wave. Here the sea is a central square around the
-camera and square annuli whose size grows geometrically with the distance, so
-each triangle is about as large as its distance and a hit point is exact to
-about 10⁻⁶ of its distance. The topology is fixed (:data:`ANNULI`), so an
+Mitsuba computes it from the rectangle's float32 uv, and for a square 2·10⁶ m
+wide it was off by 7.5 cm (median; 99th percentile 21 cm) 14–20 m from the
+camera in the default scene (measured), enough to smear every wave and move
+the sun's glints. Here the sea is a central square of half-size 100 m (or 40
+camera heights) and two square annuli out to 10⁴ m and 10⁶ m (or 4000 and
+10⁵ camera heights): 18 triangles, sharing their vertices (watertight). A hit
+point is then exact to 3.5·10⁻⁵ m within 60 m and to 10⁻⁴ of its distance
+beyond (measured). Finer nestings were slower for nothing: with 20 annuli of
+ratio ≤ 2 the hit points were exact to 2·10⁻⁶ m, but every ray descended
+through the bounding boxes of all the annuli around it (flat boxes that all
+contain the camera's surroundings): primary rays 28.6 against 41.8 Mrays/s
+with these three pieces and 65 with the single rectangle (640×360, default
+scene, ``benchmarks/bench_whitted.py``). The topology is fixed, so an
 animation moves the mesh with the camera by rewriting its vertex positions.
 """
 
@@ -16,24 +22,18 @@ from __future__ import annotations
 
 import numpy as np
 
-#: Half-size [m] of the central square: at least this, and this many camera heights.
-CENTRE_MIN_HALF_SIZE, CENTRE_PER_HEIGHT = 4.0, 4.0
-#: Half-size [m] of the whole sea: at least this, and this many camera heights
-#: (the horizon stays covered at any camera height).
-SEA_MIN_HALF_SIZE, SEA_PER_HEIGHT = 1.0e6, 1.0e5
-#: Annuli between the central square and the edge (each at most twice as wide as its hole).
-ANNULI = 20
+#: Outer half-sizes of the central square and of the two annuli: at least the
+#: first number [m], and at least the second times the camera height.
+LEVELS = ((100.0, 40.0), (1.0e4, 4.0e3), (1.0e6, 1.0e5))
 
 
 def sea_radii(camera_height: float) -> list[float]:
-    """Outer half-sizes [m] of the central square and of the annuli, growing geometrically.
+    """Outer half-sizes [m] of the central square and of the annuli (:data:`LEVELS`).
 
-    ``camera_height`` in metres (either sign); always 1 + :data:`ANNULI` values.
+    ``camera_height`` in metres (either sign).
     """
     height = abs(float(camera_height))
-    inner = max(CENTRE_MIN_HALF_SIZE, CENTRE_PER_HEIGHT * height)
-    outer = max(SEA_MIN_HALF_SIZE, SEA_PER_HEIGHT * height)
-    return list(np.geomspace(inner, outer, ANNULI + 1))
+    return [max(least, per_height * height) for least, per_height in LEVELS]
 
 
 def face_up(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:

@@ -11,12 +11,10 @@ from oceanboat.scene import apply_overrides, default_scene
 
 
 @pytest.mark.parametrize("height", [0.0, 0.3, 2.5, 40.0, 2000.0])
-def test_radii_grow_by_at_most_two_and_reach_past_the_horizon(height):
+def test_radii_grow_with_the_camera_height_and_reach_past_the_horizon(height):
     radii = np.array(sea_mesh.sea_radii(height))
-    assert len(radii) == sea_mesh.ANNULI + 1
-    assert radii[0] >= max(sea_mesh.CENTRE_MIN_HALF_SIZE, sea_mesh.CENTRE_PER_HEIGHT * height)
-    ratios = radii[1:] / radii[:-1]
-    assert np.all(ratios > 1.0) and np.all(ratios <= 2.0)
+    assert len(radii) == len(sea_mesh.LEVELS)
+    assert radii[0] >= 40.0 * height and np.all(radii[1:] > radii[:-1])
     # The edge lies at most 10⁻⁵ rad below the horizon, far below a pixel.
     assert height / radii[-1] <= 1e-5
 
@@ -30,9 +28,11 @@ def test_mesh_tiles_the_square_once_facing_up():
     # No holes and no overlaps: the triangles' areas sum to the square's.
     assert mesh.area == pytest.approx((2.0 * half) ** 2, rel=1e-9)
     assert np.allclose(mesh.bounds[:, [0, 2]], [[3.0 - half, -7.0 - half], [3.0 + half, -7.0 + half]])
-    # Every vertex of an inner boundary is a vertex of the next piece (a conforming tiling
-    # of the annuli's shared edges is not needed: both sides lie on the same square).
-    assert len(mesh.faces) == 2 + 8 * sea_mesh.ANNULI
+    # Watertight: every inner edge is shared by two triangles, only the rim is open.
+    assert len(mesh.faces) == 2 + 8 * (len(sea_mesh.LEVELS) - 1)
+    merged = trimesh.Trimesh(vertices, faces)  # merges the annuli's shared corners
+    boundary = trimesh.grouping.group_rows(merged.edges_sorted, require_count=1)
+    assert len(boundary) == 4
 
 
 def test_hit_points_near_the_camera_are_exact(mi):
