@@ -266,6 +266,12 @@ def _build_sail(dims: BoatDimensions, boom_angle_deg: float) -> trimesh.Trimesh:
                        "uv_size_m": [dims.sail_width, dims.sail_height]})
 
 
+@functools.lru_cache(maxsize=8)
+def _hull(dims: BoatDimensions) -> trimesh.Trimesh:
+    """The hull of ``dims``, built once (an animation poses the same hull every frame)."""
+    return build_hull(dims)
+
+
 def build_boat(dims: BoatDimensions, boom_angle_deg: float = 0.0) -> BoatMeshes:
     """Hull, mast and sail in the boat frame (+x bow, +y up, +z starboard, keel at y = 0).
 
@@ -286,7 +292,7 @@ def build_boat(dims: BoatDimensions, boom_angle_deg: float = 0.0) -> BoatMeshes:
         the dimensions and part-specific values.
     """
     boom = _check_number("boat.boom_angle", boom_angle_deg, -1e6, 1e6)
-    parts = {"hull": build_hull(dims), "mast": _build_mast(dims), "sail": _build_sail(dims, boom)}
+    parts = {"hull": _hull(dims).copy(), "mast": _build_mast(dims), "sail": _build_sail(dims, boom)}
     for name, mesh in parts.items():
         mesh.metadata.update({"name": name, "part": name, "frame": "boat",
                               "dimensions": asdict(dims), "uv": "[0, 1] per part"})
