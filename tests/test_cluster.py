@@ -69,3 +69,15 @@ def test_workers_belong_to_a_local_cluster(tmp_path, dask, workers):
         animate(scene, tmp_path, progress=False, dask=dask, workers=workers)
     assert error.value.parameter == "--workers"
     assert not list(tmp_path.iterdir())
+
+
+def test_a_scheduler_address_is_used(tmp_path):
+    """--dask ADDRESS: the frames go to that scheduler's workers (here a local one, by address)."""
+    from distributed import LocalCluster
+
+    scene = apply_overrides(default_scene(), {**SMALL, "animation.frames": 2})
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as scheduler:
+        result = animate(scene, tmp_path, progress=False, dask=scheduler.scheduler_address)
+        assert result.rendered == [0, 1] and all(p.is_file() for p in result.frames)
+        assert len(scheduler.workers) == 1  # closing the client left the cluster running

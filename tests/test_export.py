@@ -151,3 +151,28 @@ def test_export_rejects_an_unknown_water_map(mi, tmp_path):
 
     with pytest.raises(ParameterError, match="water_map"):
         export.export_scene(default_scene(), tmp_path, water_map="displacement")
+
+
+def test_textures_travel_with_the_export(mi, tmp_path):
+    """A BMP that Mitsuba reads is copied; one it cannot read (32-bit) is written as PNG."""
+    from PIL import Image
+
+    from oceanboat import materials
+
+    rgba = np.zeros((8, 8, 4), np.uint8)
+    rgba[..., 0], rgba[..., 3] = 200, 255
+    odd = tmp_path / "hull32.bmp"
+    Image.fromarray(rgba, "RGBA").save(odd, format="BMP")
+    assert not materials.bmp_is_plain(odd)
+    plain = tmp_path / "sail24.bmp"
+    Image.fromarray(rgba[..., :3], "RGB").save(plain, format="BMP")
+    assert materials.bmp_is_plain(plain)
+    scene = apply_overrides(default_scene(), {**SIZE, "boat.hull_texture": str(odd),
+                                              "boat.sail_texture": str(plain)})
+    path = export.export_scene(scene, tmp_path / "out")
+    names = [e.get("value") for e in ET.parse(path).getroot().iter("string")
+             if e.get("name") == "filename"]
+    assert "textures/boat_hull.png" in names and "textures/boat_sail.bmp" in names
+    hull = np.array(mi.Bitmap(str(path.parent / "textures/boat_hull.png")))
+    assert hull.shape[:2] == (8, 8) and np.all(hull[..., 0] == 200)
+    assert mi.load_file(str(path)) is not None
