@@ -138,12 +138,13 @@ def lighting(scene: Scene, mi: ModuleType | None = None) -> Lighting:
     if scene.sky.model == "sunsky" and elevation > 0.5 and mi is not None:
         sky_radiance = _sunsky_radiance(scene, directions, direction,
                                         sun_radiance(irradiance, radius), mi)
+        sky_irradiance = skymod.hemisphere_irradiance(directions, np.where(
+            directions[..., 1:2] >= 0.0, sky_radiance, 0.0))
     else:
-        zenith = np.asarray(scene.sky.color) * scene.sky.brightness
-        horizon = np.asarray(scene.sky.horizon_color) * scene.sky.brightness
-        sky_radiance = skymod.gradient_sky(directions, zenith, horizon, scene.sky.gradient)
-    sky_irradiance = skymod.hemisphere_irradiance(directions, np.where(
-        directions[..., 1:2] >= 0.0, sky_radiance, 0.0))
+        sky = scene.sky
+        sky_radiance, sky_irradiance = skymod.gradient_sky_light(
+            tuple(c * sky.brightness for c in sky.color),
+            tuple(c * sky.brightness for c in sky.horizon_color), sky.gradient)
     sun_on_ground = irradiance * max(direction[1], 0.0)
     deep_water = np.asarray(scene.water.color) * (sun_on_ground + sky_irradiance) / math.pi
     environment = skymod.bake_environment(sky_radiance, directions, deep_water)

@@ -48,6 +48,21 @@ def gradient_sky(directions: np.ndarray, zenith_rgb, horizon_rgb, gradient: bool
     return horizon * (1.0 - t) + zenith * t
 
 
+@functools.lru_cache(maxsize=4)
+def gradient_sky_light(zenith_rgb: tuple, horizon_rgb: tuple, gradient: bool):
+    """The gradient sky's map (:data:`ENVMAP_SIZE`, read-only) and its irradiance on y = 0.
+
+    Cached: in an animation whose sun moves, the sky's colours stay the same.
+    """
+    directions = envmap_directions(*ENVMAP_SIZE)
+    radiance = gradient_sky(directions, zenith_rgb, horizon_rgb, gradient)
+    radiance.flags.writeable = False  # shared by every caller through the cache
+    irradiance = hemisphere_irradiance(directions, np.where(directions[..., 1:2] >= 0.0,
+                                                            radiance, 0.0))
+    irradiance.flags.writeable = False
+    return radiance, irradiance
+
+
 def hemisphere_irradiance(directions: np.ndarray, radiance: np.ndarray) -> np.ndarray:
     """Irradiance on an upward-facing plane from the upper half of a lat-long map (RGB)."""
     height = directions.shape[0]
@@ -74,6 +89,6 @@ DEEP_WATER_BELOW = -0.02
 def bake_environment(sky_radiance: np.ndarray, directions: np.ndarray,
                      deep_water_radiance) -> np.ndarray:
     """The whole map: the sky above the horizon, the deep-water radiance below it."""
-    below = directions[..., 1] < DEEP_WATER_BELOW
-    result = np.where(below[..., None], np.asarray(deep_water_radiance, dtype=float), sky_radiance)
-    return result.astype(np.float32)
+    result = sky_radiance.astype(np.float32)
+    result[directions[..., 1] < DEEP_WATER_BELOW] = np.asarray(deep_water_radiance, np.float32)
+    return result
