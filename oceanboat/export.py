@@ -223,7 +223,8 @@ def _matrix(parent, name: str, transform) -> None:
     _el(element, "matrix", value=" ".join(_num(v) for v in m.ravel()))
 
 
-_XML_TAGS = {"bitmap": "texture", "rgb": "rgb"}
+#: XML tags of the plugin types in BSDF dicts that are not BSDFs (rgb is written apart).
+_XML_TAGS = {"bitmap": "texture"}
 
 
 def _bsdf_xml(parent, value: dict, out: Path, file_stem: str, name: str | None = None) -> None:
