@@ -1,8 +1,8 @@
 """Translate a validated :class:`~oceanboat.scene.Scene` into a Mitsuba scene dict.
 
 See ``docs/architecture.md`` ("How the Mitsuba scene is built") for the
-design: a water mesh of nested annuli reaching past the horizon
-(:mod:`oceanboat.sea_mesh`), the sun as a far
+design: a water mesh (a square and two annuli around the camera,
+:mod:`oceanboat.sea_mesh`) reaching past the horizon, the sun as a far
 emissive sphere of the right angular size, the sky and the deep water as one
 baked environment map, and the boat's three meshes. The same dict renders
 under ``whitted`` and under ``path``; only the integrator entry differs.
