@@ -1,4 +1,4 @@
-"""Animations: per-frame poses, resumable frame files, rendering and the video.
+"""Animations: per-frame poses, rendering the frames, and the video.
 
 An animation of ``animation.frames`` frames, ``animation.dt`` seconds apart,
 changes per frame only what moves (SPEC §5):
@@ -9,35 +9,33 @@ changes per frame only what moves (SPEC §5):
 * the camera, fixed, or translated with the boat when ``camera.follow_boat``
   (a tracking shot: the boat stays at the same place in the frame).
 
-Frames are files ``frame_0000.png``, ``frame_0001.png``, ... (0-based, at
-least 4 digits) in an output folder, each written atomically
-(:mod:`oceanboat.outputs`), so a killed run leaves only complete frames and
-perhaps a hidden temporary file, which :func:`remove_stale_temporaries`
-clears. ``--resume`` renders only the frames :func:`complete_frames` does
-not find complete.
-
+The frames are files of :mod:`oceanboat.frames` (atomic, resumable);
 :func:`animate` renders them: it loads the Mitsuba scene once
 (:class:`oceanboat.rendering.Renderer`) and changes it in place for each
-further frame, so the compiled kernels are reused; :func:`write_video`
-assembles the frames into an MP4 or a GIF. The pose and file helpers above
-it import no Mitsuba. See ``docs/animation.md``.
+further frame, so the compiled kernels are reused, or hands them to Dask
+(:mod:`oceanboat.cluster`); :func:`oceanboat.video.write_video` assembles
+them into an MP4 or a GIF. The pose helpers import no Mitsuba. See
+``docs/animation.md``.
 """
 
 from __future__ import annotations
 
 import datetime as _dt
-import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from oceanboat.errors import OceanboatError, ParameterError
+from oceanboat.frames import (
+    frame_digits,
+    frame_path,
+    is_complete_frame,
+    pending_frames,
+    remove_stale_temporaries,
+    write_frame,
+)
+from oceanboat.video import check_video_path, write_video
 from oceanboat.wind import BoatState, initial_state, trajectory
-
-#: Least number of digits in frame file names (more when the count needs them).
-MIN_DIGITS = 4
 
 
 @dataclass(frozen=True)
@@ -123,131 +121,7 @@ def _shifted(point: Iterable[float], shift: tuple[float, float, float]) -> tuple
     return tuple(float(p + s) for p, s in zip(point, shift, strict=True))
 
 
-# ------------------------------------------------------------ frame files
-
-def frame_digits(n_frames: int) -> int:
-    """Digits in frame names for ``n_frames`` frames: names sort in frame order."""
-    return max(MIN_DIGITS, len(str(max(int(n_frames) - 1, 0))))
-
-
-def frame_path(out_dir, index: int, ext: str = "png", digits: int = MIN_DIGITS) -> Path:
-    """Path of frame ``index`` (0-based): ``out_dir/frame_0007.png``."""
-    if isinstance(index, bool) or int(index) != index or index < 0:
-        raise ValueError(f"frame index must be a non-negative integer, not {index!r}")
-    return Path(out_dir) / f"frame_{int(index):0{digits}d}.{ext.lstrip('.')}"
-
-
-def is_complete_frame(path, size: tuple[int, int]) -> bool:
-    """Whether ``path`` is a whole, readable PNG of ``size`` = (width, height) pixels.
-
-    A missing file, another format, a wrong size, a truncated file or one
-    with a bad chunk checksum is not complete.
-    """
-    from PIL import Image
-
-    path = Path(path)
-    if not path.is_file():
-        return False
-    try:
-        with Image.open(path) as image:
-            if image.format != "PNG" or tuple(image.size) != tuple(size):
-                return False
-            image.verify()  # chunk checksums and the IEND chunk
-        with Image.open(path) as image:
-            image.load()  # decodes the pixel data: catches a damaged IDAT stream
-    except Exception:  # Pillow raises OSError, SyntaxError, ValueError, zlib.error, ...
-        return False
-    return True
-
-
-def complete_frames(out_dir, n_frames: int, size: tuple[int, int], ext: str = "png",
-                    digits: int | None = None) -> list[int]:
-    """Indices (sorted) of the frames 0..n_frames−1 already complete in ``out_dir``.
-
-    Parameters
-    ----------
-    out_dir
-        The animation's folder.
-    n_frames
-        Frame count of the animation.
-    size
-        (width, height) [pixels] every frame must have.
-    ext, digits
-        File extension and name digits (default :func:`frame_digits`).
-    """
-    digits = frame_digits(n_frames) if digits is None else digits
-    return [i for i in range(int(n_frames))
-            if is_complete_frame(frame_path(out_dir, i, ext, digits), size)]
-
-
-def pending_frames(out_dir, n_frames: int, size: tuple[int, int], *, resume: bool,
-                   overwrite: bool = False, ext: str = "png") -> list[int]:
-    """The frames still to render.
-
-    With ``resume``, those not complete (:func:`complete_frames`); otherwise
-    all of them — but a folder that already holds frames of this animation is
-    refused unless ``overwrite``, so no earlier output is destroyed by mistake.
-
-    Raises
-    ------
-    OceanboatError
-        ``frames_exist``, when frames exist and neither ``resume`` nor
-        ``overwrite`` is set.
-    """
-    digits = frame_digits(n_frames)
-    if resume:
-        done = set(complete_frames(out_dir, n_frames, size, ext, digits))
-        return [i for i in range(int(n_frames)) if i not in done]
-    if not overwrite:
-        existing = [i for i in range(int(n_frames))
-                    if frame_path(out_dir, i, ext, digits).exists()]
-        if existing:
-            raise OceanboatError("frames_exist", path=str(out_dir), count=len(existing))
-    return list(range(int(n_frames)))
-
-
-# The temporary names oceanboat.outputs gives a file while writing it:
-# ".<name>.<random><suffix>" next to the target.
-_TEMPORARY = re.compile(r"^\.frame_\d+\.(png|exr)\..+\.(png|exr)$")
-
-
-def remove_stale_temporaries(out_dir) -> list[Path]:
-    """Delete temporary frame files a killed run left in ``out_dir``; return them.
-
-    Only hidden files named like oceanboat's own temporaries of frame files
-    are touched; call this before rendering, never while another run writes
-    to the same folder.
-    """
-    folder = Path(out_dir)
-    if not folder.is_dir():
-        return []
-    removed = []
-    for path in sorted(folder.iterdir()):
-        if path.is_file() and _TEMPORARY.match(path.name):
-            path.unlink(missing_ok=True)
-            removed.append(path)
-    return removed
-
-
-def write_frame(out_dir, index: int, n_frames: int, radiance: np.ndarray,
-                exposure: float = 0.0) -> Path:
-    """Write one frame's radiance (H×W×3, linear) as its sRGB PNG, atomically."""
-    from oceanboat.outputs import save_png
-
-    return save_png(frame_path(out_dir, index, "png", frame_digits(n_frames)), radiance, exposure,
-                    compress_level=1)
-
-
 # ------------------------------------------------------------ rendering
-
-#: Video file types :func:`write_video` writes.
-VIDEO_SUFFIXES = (".mp4", ".gif")
-#: Highest frame rate of a GIF: its delays are whole hundredths of a second, and
-#: browsers slow delays under 20 ms down to 100 ms.
-GIF_MAX_FPS = 50.0
-#: x264 constant rate factor: 18 is visually near-lossless.
-MP4_CRF = 18
-
 
 @dataclass(frozen=True)
 class FrameTiming:
@@ -344,96 +218,6 @@ def _validated(scene, pose: FramePose):
         **({} if pose.camera_target is None else {"camera.target": list(pose.camera_target)})})
 
 
-def check_video_path(video, fps: float, parameter: str = "--video") -> Path:
-    """Refuse a video path that is not ``.mp4`` / ``.gif``, or a GIF faster than 50 fps."""
-    path = Path(video)
-    suffix = path.suffix.lower()
-    if suffix not in VIDEO_SUFFIXES:
-        raise ParameterError(parameter, str(path), "file_extension",
-                             choices=", ".join(VIDEO_SUFFIXES))
-    if suffix == ".gif" and fps > GIF_MAX_FPS:
-        raise ParameterError("animation.fps", fps, "gif_fps", high=f"{GIF_MAX_FPS:g}")
-    return path
-
-
-def _even(pixels: np.ndarray) -> np.ndarray:
-    """Pad an odd width or height by repeating the last column or row (H.264 needs even)."""
-    h, w = pixels.shape[:2]
-    if h % 2 == 0 and w % 2 == 0:
-        return pixels
-    return np.pad(pixels, ((0, h % 2), (0, w % 2), (0, 0)), mode="edge")
-
-
-def write_video(frame_paths, path, fps: float) -> Path:
-    """Assemble PNG frames into an MP4 (H.264) or a GIF, atomically.
-
-    Parameters
-    ----------
-    frame_paths
-        The frames in order; all the same size, all complete.
-    path
-        ``.mp4`` or ``.gif``. Written to a temporary file next to it and
-        renamed over it, so an interrupted or failed write leaves any earlier
-        video as it was.
-    fps
-        Frames per second (1–240; at most 50 for a GIF).
-
-    Notes
-    -----
-    MP4: libx264 (the ffmpeg of ``imageio-ffmpeg``), yuv420p, CRF 18. H.264
-    with yuv420p needs an even width and height: an odd size is padded by
-    one repeated row or column. GIF (Pillow): a 256-colour palette per frame,
-    delays rounded to whole hundredths of a second (24 fps plays at 25 fps),
-    looping; Pillow merges consecutive identical frames into one longer one.
-    """
-    from PIL import Image
-
-    from oceanboat.outputs import atomic_write
-
-    frame_paths = [Path(p) for p in frame_paths]
-    path = check_video_path(path, fps)
-    if not frame_paths:
-        raise OceanboatError("video_failed", path=str(path), detail="no frames")
-
-    def pixels(p: Path) -> np.ndarray:
-        with Image.open(p) as image:
-            return np.asarray(image.convert("RGB"))
-
-    def write_mp4(tmp: Path) -> None:
-        import imageio_ffmpeg
-
-        first = _even(pixels(frame_paths[0]))
-        height, width = first.shape[:2]
-        writer = imageio_ffmpeg.write_frames(
-            str(tmp), (width, height), fps=float(fps), codec="libx264", quality=None,
-            macro_block_size=1, ffmpeg_log_level="error",
-            output_params=["-crf", str(MP4_CRF), "-movflags", "+faststart"])
-        writer.send(None)  # starts ffmpeg
-        try:
-            for p in frame_paths:
-                frame = _even(pixels(p))
-                if frame.shape != first.shape:
-                    raise OceanboatError("video_failed", path=str(path),
-                                         detail=f"{p.name} has another size")
-                writer.send(np.ascontiguousarray(frame))
-        finally:
-            writer.close()
-
-    def write_gif(tmp: Path) -> None:
-        frames = (Image.open(p).convert("RGB") for p in frame_paths)
-        first = next(frames)
-        first.save(tmp, format="GIF", save_all=True, append_images=frames, loop=0,
-                   duration=max(20, round(100.0 / fps) * 10), disposal=1)
-
-    try:
-        atomic_write(path, write_mp4 if path.suffix.lower() == ".mp4" else write_gif)
-    except OceanboatError:
-        raise
-    except (OSError, RuntimeError, ValueError) as error:
-        raise OceanboatError("video_failed", path=str(path), detail=str(error)) from None
-    return path
-
-
 def _progress_bar(total: int, initial: int, enabled: bool):
     import sys
 
@@ -461,7 +245,7 @@ def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool 
         Folder of the frames ``frame_0000.png``, ... (created if absent).
     video
         Optional ``.mp4`` or ``.gif`` path, assembled from all the frames once
-        every frame is complete (:func:`write_video`).
+        every frame is complete (:func:`oceanboat.video.write_video`).
     resume
         Keep the frames already complete in ``out_dir`` (whole PNGs of the
         right size, untouched: same bytes and time stamps) and render only

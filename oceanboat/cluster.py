@@ -119,7 +119,8 @@ def worker_renderer(base, scene):
 
 def _frame_task(base, scene, index: int, n_frames: int, out_dir: str, exposure: float):
     """Worker side of :func:`animate_frames`: render and write one frame."""
-    from oceanboat.animation import FrameTiming, write_frame
+    from oceanboat.animation import FrameTiming
+    from oceanboat.frames import write_frame
 
     t0 = time.perf_counter()
     renderer = worker_renderer(base, scene)

@@ -20,21 +20,19 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from oceanboat.animation import (
-    animate,
+from oceanboat.animation import animate, frame_poses, frame_scene
+from oceanboat.errors import OceanboatError, ParameterError
+from oceanboat.frames import (
     complete_frames,
     frame_digits,
     frame_path,
-    frame_poses,
-    frame_scene,
     is_complete_frame,
     pending_frames,
     remove_stale_temporaries,
     write_frame,
-    write_video,
 )
-from oceanboat.errors import OceanboatError, ParameterError
 from oceanboat.scene import Animation, Boat, Camera, Scene, Sun, Water, Wind
+from oceanboat.video import write_video
 
 SIZE = (16, 12)  # (width, height) of the test frames
 
