@@ -10,7 +10,9 @@ temporary folder. Reported per run: images per hour (wall clock, scene load
 and, on Dask, the cluster's start included), the mean render time per image
 and the per-image overhead beyond the render (drawing and updating the
 scene, the pixel-centre label pass, writing PNG/EXR/JSON) as a fraction of
-the render (the issue's target: ≤ 15 %).
+the render (the issue's target: ≤ 15 %), as the mean over the images and for
+the median image (a long run's steady state: the first image of each boat
+layout pays its scene load and kernel compiles).
 """
 
 from __future__ import annotations
@@ -53,7 +55,9 @@ def main() -> None:
         f = figures[name]
         print(f"{name:15s} {f['images_per_hour']:8.0f} images/h  render {f['render_s']:.2f} s/image  "
               f"overhead {f['overhead_s']:.3f} s/image = {100 * f['overhead_fraction']:.1f} % of the render "
-              f"(labels {f['labels_s']:.3f} s, writing {f['write_s']:.3f} s, scene {f['prepare_s']:.3f} s)")
+              f"(labels {f['labels_s']:.3f} s, writing {f['write_s']:.3f} s, scene {f['prepare_s']:.3f} s); "
+              f"median image: render {f['median_render_s']:.2f} s, overhead "
+              f"{100 * f['median_overhead_fraction']:.1f} %")
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=1))
 

@@ -7,7 +7,9 @@ changes per frame only what moves (SPEC §5):
 * the water's time, ``water.time + t``, so the pattern drifts and evolves;
 * the sun's clock, ``sun.datetime + t``, when ``animation.sun_moves``;
 * the camera, fixed, or translated with the boat when ``camera.follow_boat``
-  (a tracking shot: the boat stays at the same place in the frame).
+  (a tracking shot: the boat stays at the same place in the frame), or riding
+  the boat or a buoy (``camera.mount``, :mod:`oceanboat.mount`: the Renderer
+  turns each frame's scene into its world camera at that frame's time).
 
 The frames are files of :mod:`oceanboat.frames` (atomic, resumable);
 :func:`animate` renders them: it loads the Mitsuba scene once
@@ -36,7 +38,9 @@ from oceanboat.frames import (  # FrameTiming: its old home was here
     remove_stale_temporaries,
     scene_key,
     write_frame,
+    write_manifest,
 )
+from oceanboat.progress import progress_bar
 from oceanboat.video import check_video_path, write_video
 from oceanboat.wind import BoatState, initial_state, trajectory
 
@@ -106,12 +110,14 @@ def frame_poses(scene) -> list[FramePose]:
                   polar=anim.polar, boat_length=boat.length)
     start = initial_state(boat.position, boat.heading, **motion)
     states = trajectory(start, anim.frames, anim.dt, rotation_deg=scene.sun.rotation, **motion)
+    if boat.propulsion == "motor":  # boat.motor_speed along the heading, whatever the wind
+        states = _motor_states(scene, states)
     x0, z0 = start.position_xz
     poses = []
     for index, state in enumerate(states):
         t = index * anim.dt  # rather than summing dt, which drifts over long runs
         shift = ((state.position_xz[0] - x0, 0.0, state.position_xz[1] - z0)
-                 if cam.follow_boat else (0.0, 0.0, 0.0))
+                 if cam.follow_boat and cam.mount != "boat" else (0.0, 0.0, 0.0))
         sun_time = (scene.sun.datetime + _dt.timedelta(seconds=t) if anim.sun_moves
                     else scene.sun.datetime)
         poses.append(FramePose(
@@ -121,6 +127,21 @@ def frame_poses(scene) -> list[FramePose]:
             camera_target=None if cam.target is None else _shifted(cam.target, shift),
             camera_direction=tuple(float(c) for c in cam.direction)))
     return poses
+
+
+def _motor_states(scene, states: list[BoatState]) -> list[BoatState]:
+    """``states`` (the sailing model's clock and boom) with the motor's speed and positions."""
+    import dataclasses
+
+    from oceanboat.frame import compass_to_world
+
+    b = scene.boat
+    bow = compass_to_world(b.heading, 0.0, scene.sun.rotation)
+    x0, z0 = (float(c) for c in b.position)
+    v = float(b.motor_speed)
+    return [dataclasses.replace(state, speed_mps=v, position_xz=(
+        x0 + v * k * scene.animation.dt * bow[0], z0 + v * k * scene.animation.dt * bow[2]))
+        for k, state in enumerate(states)]
 
 
 def _check_scene(scene) -> None:
@@ -208,8 +229,13 @@ def frame_scene(scene, pose: FramePose, *, draft: float | None = None):
                                draft=scene.boat.draft if draft is None else float(draft))
     camera = dataclasses.replace(scene.camera, position=pose.camera_position,
                                  target=pose.camera_target)
+    fleet = scene.fleet
+    if fleet:  # each fleet boat sails (or motors) on from its place at its own speed
+        from oceanboat.scene_boat import fleet_at
+
+        fleet = fleet_at(scene, pose.time_s)
     return dataclasses.replace(
-        scene, boat=boat, camera=camera,
+        scene, boat=boat, camera=camera, fleet=fleet,
         water=dataclasses.replace(scene.water, time=float(pose.water_time_s)),
         sun=dataclasses.replace(scene.sun, datetime=pose.sun_datetime))
 
@@ -222,17 +248,6 @@ def _validated(scene, pose: FramePose):
         "boat.position": list(pose.boat.position_xz), "water.time": pose.water_time_s,
         "sun.datetime": pose.sun_datetime, "camera.position": list(pose.camera_position),
         **({} if pose.camera_target is None else {"camera.target": list(pose.camera_target)})})
-
-
-def _progress_bar(total: int, initial: int, enabled: bool):
-    import sys
-
-    from tqdm import tqdm
-
-    # Only on a terminal: a log file or a pipe gets no carriage-return noise.
-    return tqdm(total=total, initial=initial, unit="frame", file=sys.stderr,
-                disable=not (enabled and sys.stderr.isatty()), dynamic_ncols=True,
-                desc="oceanboat animate")
 
 
 def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool = True,
@@ -334,6 +349,8 @@ def _animate_locked(scene, out_dir: Path, poses, draft, key, video_path, *, resu
     size = (scene.render.width, scene.render.height)
     remove_stale_temporaries(out_dir)  # safe: we hold the folder's lock
     pending = pending_frames(out_dir, n, size, resume=resume, overwrite=overwrite, key=key)
+    if pending:
+        write_manifest(out_dir, scene, key)  # what the folder holds, before any frame
     kept = sorted(set(range(n)) - set(pending))
     timings: list[FrameTiming] = []
     build_s = 0.0
@@ -342,7 +359,8 @@ def _animate_locked(scene, out_dir: Path, poses, draft, key, video_path, *, resu
 
         client = cluster.open_client(dask, workers)
         try:
-            with _progress_bar(n, len(kept), progress) as bar:
+            with progress_bar(n, unit="frame", desc="oceanboat animate", enabled=progress,
+                              initial=len(kept)) as bar:
                 timings = cluster.animate_frames(
                     client, scene, [(i, frame_scene(scene, poses[i], draft=draft)) for i in pending],
                     n, out_dir, lambda: bar.update(1), key=key)
@@ -354,7 +372,8 @@ def _animate_locked(scene, out_dir: Path, poses, draft, key, video_path, *, resu
         start = time.perf_counter()
         renderer = Renderer(frame_scene(scene, poses[pending[0]], draft=draft))
         build_s = time.perf_counter() - start
-        with _progress_bar(n, len(kept), progress) as bar:
+        with progress_bar(n, unit="frame", desc="oceanboat animate", enabled=progress,
+                              initial=len(kept)) as bar:
             for k, index in enumerate(pending):
                 t0 = time.perf_counter()
                 if k:

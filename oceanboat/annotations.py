@@ -20,7 +20,8 @@ a conic, nearly a line; :func:`horizon_line` gives it as in the Singapore
 Maritime Dataset — two points on the left and right borders, angle and
 offset — with the exact curve's largest departure from that line.
 
-Nothing here but :func:`pixel_centre_pass` touches Mitsuba.
+Nothing here but :func:`pixel_centre_pass`, :func:`boat_id_rows` and
+:func:`loaded_boat_boxes` (which read the loaded scene) touches Mitsuba.
 """
 
 from __future__ import annotations
@@ -35,8 +36,10 @@ SEMANTIC_CLASSES = {0: "ignore", 1: "obstacle", 2: "water", 3: "sky"}
 IGNORE, OBSTACLE, WATER, SKY = 0, 1, 2, 3
 #: COCO category of the boats.
 CATEGORIES = [{"id": 1, "name": "sailboat", "supercategory": "boat"}]
-#: Most surfaces a ray of the amodal pass looks through (wave crests, the sea) before the boat.
+#: Surfaces a ray of the amodal pass looks through (wave crests, the sea) behind its first hit with one
+#: boat; 4 more per further boat (to see a boat through another), at most :data:`MAX_AMODAL_LAYERS`.
 AMODAL_LAYERS = 6
+MAX_AMODAL_LAYERS = 18
 
 
 # -- the camera ---------------------------------------------------------------------------------
@@ -97,7 +100,9 @@ class CameraModel:
 def camera_model(scene) -> CameraModel:
     """The :class:`CameraModel` of a validated scene (``camera`` and ``render`` size)."""
     from oceanboat.mitsuba_scene import camera_frame
+    from oceanboat.mount import world_scene
 
+    scene = world_scene(scene)  # a camera riding the boat or a buoy, as the Renderer places it
     left, up, forward = camera_frame(scene)
     w, h = scene.render.width, scene.render.height
     f = 0.5 * w / math.tan(0.5 * math.radians(scene.camera.fov))
@@ -230,17 +235,29 @@ class PixelLabels:
     semantic : (H, W) uint8
         :data:`SEMANTIC_CLASSES`.
     instance : (H, W) int32
-        1 where the first hit is the boat, 0 elsewhere (one boat per scene).
+        The instance id of the boat the first hit is on (:func:`instance_id_of`):
+        1 the ``boat`` group, 2, 3, … the ``[[fleet]]`` entries, 0 elsewhere.
     amodal : (H, W) bool
-        The boat above mean sea level as if no wave or sea stood in front of it.
+        The boats above mean sea level as if no wave or sea stood in front of them.
     depth : (H, W) float32
         Distance [m] from the camera centre to the first hit along the ray; inf for the sky.
+    behind : (L, H, W) uint8
+        Per further surface the ray meets behind its first hit (through the sea and the
+        other boats): the instance id of a boat hit above mean sea level there, else 0.
     """
 
     semantic: np.ndarray
     instance: np.ndarray
     amodal: np.ndarray
     depth: np.ndarray
+    behind: np.ndarray | None = None
+
+    def amodal_of(self, instance_id: int) -> np.ndarray:
+        """The amodal mask (H, W) of one boat: as if neither the sea nor the other boats stood in front."""
+        mask = self.instance == instance_id
+        if self.behind is not None:
+            mask |= np.any(self.behind == instance_id, axis=0)
+        return mask
 
 
 def pixel_centre_pass(renderer, amodal_region=None) -> PixelLabels:
@@ -249,8 +266,8 @@ def pixel_centre_pass(renderer, amodal_region=None) -> PixelLabels:
     Shapes are told apart by ``si.shape`` against the scene's shapes: ids
     ``boat…`` are the boat, ``water`` the sea, anything else (the sun) and a
     miss the sky. ``amodal_region`` [x, y, w, h] [pixels] limits the amodal
-    pass's look through the sea to that box (the boat's projection, :func:`amodal_box`);
-    None: everywhere.
+    pass's look through the sea to that box (the boat's projection, :func:`amodal_box`), or to
+    the union of a list of such boxes (one per boat); None: everywhere.
     """
     import drjit as dr
 
@@ -265,15 +282,11 @@ def pixel_centre_pass(renderer, amodal_region=None) -> PixelLabels:
     shapes = scene.shapes()
     boat = [mi.ShapePtr(s) for s in shapes if s.id().startswith("boat")]
     water = [mi.ShapePtr(s) for s in shapes if s.id() == "water"]
-
-    def member(si, ptrs):
-        result = mi.Bool(False)
-        for ptr in ptrs:
-            result |= si.shape == ptr
-        return result
+    member = _member
 
     si = scene.ray_intersect(ray)
     valid = si.is_valid()
+    ids = _instance_ids(mi, scene, si, valid)
     first_boat = valid & member(si, boat)
     first_water = valid & member(si, water)
     depth = dr.select(valid, si.t, dr.inf)
@@ -281,30 +294,93 @@ def pixel_centre_pass(renderer, amodal_region=None) -> PixelLabels:
     amodal = mi.Bool(first_boat)
     active = valid & ~first_boat
     if amodal_region is not None:
-        # Opaque: literals would compile a new kernel for every image.
-        x0, y0, x1, y1 = (dr.opaque(mi.Float, float(c)) for c in (
-            amodal_region[0], amodal_region[1], amodal_region[0] + amodal_region[2],
-            amodal_region[1] + amodal_region[3]))
+        boxes = amodal_region if amodal_region and isinstance(amodal_region[0], (list, tuple)) else [amodal_region]
         px, py = mi.Float(x) + 0.5, mi.Float(y) + 0.5
-        active &= (px >= x0) & (px <= x1) & (py >= y0) & (py <= y1)
+        inside = mi.Bool(False)
+        for box in boxes:  # one box per boat: a kernel per number of boats
+            # Opaque: literals would compile a new kernel for every image.
+            x0, y0, x1, y1 = (dr.opaque(mi.Float, float(c)) for c in (
+                box[0], box[1], box[0] + box[2], box[1] + box[3]))
+            inside |= (px >= x0) & (px <= x1) & (py >= y0) & (py <= y1)
+        active &= inside
     r = si.spawn_ray(ray.d)
-    for _ in range(AMODAL_LAYERS):
+    behind = []
+    # Through the boats too (each boat's amodal mask sees through the others): more surfaces per boat.
+    for _ in range(amodal_layers(len(renderer.scene.fleet) + 1)):
         sj = scene.ray_intersect(r, active)
         hit = active & sj.is_valid()
-        on_boat = hit & member(sj, boat)
-        amodal |= on_boat & (sj.p.y >= _mean_sea_level(sj.p, renderer.scene, mi))
-        active = hit & ~on_boat
+        above = hit & member(sj, boat) & (sj.p.y >= _mean_sea_level(sj.p, renderer.scene, mi))
+        amodal |= above
+        behind.append(dr.select(above, _instance_ids(mi, scene, sj, hit), 0))
+        active = hit
         r = sj.spawn_ray(r.d)
-    dr.eval(first_boat, first_water, depth, amodal)
+    dr.eval(first_boat, first_water, depth, amodal, ids, *behind)
     shape = (h, w)
     is_boat = np.asarray(first_boat).reshape(shape)
     is_water = np.asarray(first_water).reshape(shape)
     semantic = np.full(shape, SKY, dtype=np.uint8)
     semantic[is_water] = WATER
     semantic[is_boat] = OBSTACLE
-    return PixelLabels(semantic=semantic, instance=is_boat.astype(np.int32),
+    return PixelLabels(semantic=semantic, instance=np.asarray(ids, dtype=np.int32).reshape(shape),
                        amodal=np.asarray(amodal).reshape(shape) | is_boat,
-                       depth=np.asarray(depth, dtype=np.float32).reshape(shape))
+                       depth=np.asarray(depth, dtype=np.float32).reshape(shape),
+                       behind=np.stack([np.asarray(b, dtype=np.uint8).reshape(shape) for b in behind]))
+
+
+def amodal_layers(boats: int) -> int:
+    """Surfaces the amodal pass looks through behind the first hit with ``boats`` boats in the scene."""
+    return min(AMODAL_LAYERS + 4 * (max(boats, 1) - 1), MAX_AMODAL_LAYERS)
+
+
+def _member(si, ptrs):
+    """Lanes whose hit is on one of the shapes ``ptrs`` (directly, or on the instance ``ptr``)."""
+    import mitsuba as mi
+
+    result = mi.Bool(False)
+    for ptr in ptrs:
+        result |= (si.shape == ptr) | (si.instance == ptr)
+    return result
+
+
+def instance_id_of(shape_id: str) -> int:
+    """The boat instance id of a Mitsuba shape id: ``boat_…`` 1, ``boat7`` 7, anything else 0."""
+    if shape_id.startswith("boat_"):
+        return 1
+    digits = shape_id.removeprefix("boat")
+    return int(digits) if shape_id.startswith("boat") and digits.isdigit() else 0
+
+
+def _instance_ids(mi, scene, si, valid):
+    """Per lane, the :func:`instance_id_of` of the shape ``si`` hit (0 for a miss)."""
+    import drjit as dr
+
+    ids = mi.UInt32(0)
+    for shape in scene.shapes():
+        number = instance_id_of(shape.id())
+        if number:
+            ptr = mi.ShapePtr(shape)
+            ids = dr.select(valid & ((si.shape == ptr) | (si.instance == ptr)), number, ids)
+    return ids
+
+
+def boat_id_rows(renderer, first_row: int, rows: int) -> np.ndarray:
+    """The ``boat_id.Y`` AOV of rows ``first_row`` … (rows × width, float32): one ray per pixel centre.
+
+    Unfiltered: each pixel holds the instance id (:func:`instance_id_of`) of what the
+    ray through its centre meets first, never a mean across an edge.
+    """
+    import drjit as dr
+
+    mi = renderer.mi
+    scene = renderer.mi_scene
+    w, h = renderer.scene.render.width, renderer.scene.render.height
+    index = dr.arange(mi.UInt32, w * rows)
+    x, y = index % w, index // w + first_row
+    position = mi.Point2f((mi.Float(x) + 0.5) / w, (mi.Float(y) + 0.5) / h)
+    ray, _ = scene.sensors()[0].sample_ray(0.0, 0.5, position, mi.Point2f(0.5, 0.5))
+    si = scene.ray_intersect(ray)
+    ids = _instance_ids(mi, scene, si, si.is_valid())
+    return np.asarray(ids, dtype=np.float32).reshape(rows, w)
 
 
 def _mean_sea_level(p, scene, mi):
@@ -352,6 +428,45 @@ def boat_boxes(scene, camera: CameraModel) -> tuple[list[float] | None, list[flo
     return (_box(boat_vertices(scene, True, shapes), camera), _box(boat_vertices(scene, False, shapes), camera))
 
 
+def loaded_boat_boxes(renderer, camera: CameraModel) -> dict[int, tuple[list[float] | None, list[float] | None]]:
+    """Per boat instance id (1 the ``boat`` group, i + 2 ``fleet[i]``): (:func:`amodal_box` of the
+    boat above the sea, of the whole boat), from the meshes the renderer has loaded (nothing rebuilt).
+
+    A fleet boat's are its shapegroup's meshes placed by its instance's ``to_world``.
+    """
+    from oceanboat.mitsuba_scene import fleet_groups, fleet_instance_id
+    from oceanboat.scene_boat import boat_parts
+
+    params, scene = renderer.params, renderer.scene
+
+    def mesh(key: str) -> tuple[np.ndarray, np.ndarray]:
+        return (np.asarray(params[f"{key}.vertex_positions"], dtype=float).reshape(-1, 3),
+                np.asarray(params[f"{key}.faces"], dtype=np.int64).reshape(-1, 3))
+
+    boats = {1: [mesh(f"boat_{part}") for part in boat_parts(scene)]}
+    for k, (sub, members) in enumerate(fleet_groups(scene)):
+        local = [mesh(f"fleet_group{k}.{part}") for part in boat_parts(sub)]
+        for index in members:
+            m = np.asarray(params[f"boat{fleet_instance_id(index)}.to_world"].matrix, dtype=float).reshape(4, 4)
+            boats[fleet_instance_id(index)] = [(v @ m[:3, :3].T + m[:3, 3], f) for v, f in local]
+    return {number: (_box(_above_sea(parts), camera), _box(np.vstack([v for v, _ in parts]), camera))
+            for number, parts in boats.items()}
+
+
+def _above_sea(parts: list[tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
+    """The vertices above y = 0 of meshes (vertices, faces) and the points where their edges cross it."""
+    points = []
+    for v, f in parts:
+        points.append(v[v[:, 1] >= 0.0])
+        edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+        a, b = v[edges[:, 0]], v[edges[:, 1]]
+        cross = (a[:, 1] < 0.0) != (b[:, 1] < 0.0)
+        a, b = a[cross], b[cross]
+        t = a[:, 1] / (a[:, 1] - b[:, 1])
+        points.append(a + t[:, None] * (b - a))
+    return np.vstack(points) if points else np.zeros((0, 3))
+
+
 def boat_vertices(scene, above_sea: bool = True, shapes=None) -> np.ndarray:
     """World points (N, 3) [m] that bound the boat's render shapes, or their part above y = 0.
 
@@ -397,5 +512,6 @@ def _box(points: np.ndarray, camera: CameraModel) -> list[float] | None:
 
 
 __all__ = ["AMODAL_LAYERS", "CATEGORIES", "CameraModel", "PixelLabels", "SEMANTIC_CLASSES", "amodal_box",
-           "boat_boxes", "boat_vertices", "camera_model", "encode_mask", "horizon_line", "horizon_rows", "mask_bbox",
+           "boat_boxes", "boat_id_rows", "boat_vertices", "camera_model", "encode_mask", "horizon_line",
+           "horizon_rows", "instance_id_of", "loaded_boat_boxes", "mask_bbox", "amodal_layers",
            "pixel_centre_pass", "rle_counts", "rle_string", "sea_horizon_dip", "sea_is_round"]

@@ -144,7 +144,8 @@ def fog_sky(sky_radiance: np.ndarray, elevations_deg: np.ndarray, sun_irradiance
     sky_radiance : (..., 3) float
         The clear sky's radiance [kW m⁻² sr⁻¹].
     elevations_deg : (...) float
-        Elevation of each direction [deg].
+        Elevation of each direction [deg] (or of each row, shaped to broadcast
+        against ``sky_radiance[..., 0]``).
     sun_irradiance_rgb : (3,) float
         Direct normal irradiance of the sun above the layer [kW m⁻²].
     sun_elevation_deg
@@ -173,4 +174,5 @@ def fog_sky(sky_radiance: np.ndarray, elevations_deg: np.ndarray, sun_irradiance
     total = entering * diffuse_transmittance(excess_extinction * layer_height_m)
     fog = np.maximum(total - sun_on_ground * t_sun, 0.0) / math.pi
     t = layer_transmittance(elevations_deg, excess_extinction, layer_height_m)[..., None]
-    return t * sky_radiance + (1.0 - t) * fog, t_sun, fog
+    t = t.astype(np.result_type(sky_radiance, np.float32), copy=False)  # float32 stays float32
+    return t * sky_radiance + (1.0 - t) * fog.astype(t.dtype), t_sun, fog

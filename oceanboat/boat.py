@@ -381,11 +381,19 @@ def _floating_draft(dims: BoatDimensions, mass_kg: float, rho: float) -> float:
     if not 0.0 < float(mass_kg) <= most:
         raise ValueError(f"mass must be in (0, {most:.4g}] kg: the most this hull floats with the "
                          f"water at its deck's lowest point, not {mass_kg!r}")
-    target = float(mass_kg) / rho
-    lo, hi = 0.0, lowest_deck
-    while hi - lo > 1e-9 * dims.board_height:
+    return draft_of_volume(hull, float(mass_kg) / rho, lowest_deck, 1e-9 * dims.board_height)
+
+
+def draft_of_volume(hull, volume: float, top: float, tolerance: float) -> float:
+    """The draft [m] in 0 … ``top`` at which ``hull`` displaces ``volume`` [m³] (bisection).
+
+    ``tolerance`` [m] ends the bisection; ``volume`` must lie between 0 and the
+    volume submerged at ``top`` (the callers check it).
+    """
+    lo, hi = 0.0, top
+    while hi - lo > tolerance:
         mid = 0.5 * (lo + hi)
-        if submerged_volume(hull, mid) < target:
+        if submerged_volume(hull, mid) < volume:
             lo = mid
         else:
             hi = mid
@@ -402,6 +410,24 @@ def attitude_rotation(heel_deg: float = 0.0, pitch_deg: float = 0.0) -> np.ndarr
     heel = np.array([[1.0, 0.0, 0.0], [0.0, ch, -sh], [0.0, sh, ch]])
     pitch = np.array([[cp, -sp, 0.0], [sp, cp, 0.0], [0.0, 0.0, 1.0]])
     return pitch @ heel
+
+
+def placement(position_xz=(0.0, 0.0), heading_deg: float = 0.0, draft: float = 0.0,
+              rotation_deg: float = 0.0, *, heel_deg: float = 0.0, pitch_deg: float = 0.0,
+              heave: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(3×3 rotation R, shift t) that take the boat frame to the world frame: v ↦ R v + t.
+
+    Parameters as :func:`place_boat` (which applies it to the vertices; a fleet's
+    instances carry it as their ``to_world``).
+    """
+    rot = heading_rotation(heading_deg, rotation_deg)
+    shift = np.array([position_xz[0], heave - draft, position_xz[1]], dtype=float)
+    if heel_deg or pitch_deg:
+        # Turn about the waterplane's centre: v ↦ R_heading R_attitude (v − p₀) + p₀ + shift.
+        pivot = np.array([0.0, draft, 0.0])
+        rot = rot @ attitude_rotation(heel_deg, pitch_deg)
+        shift = shift + pivot - rot @ pivot
+    return rot, shift
 
 
 def place_boat(meshes: BoatMeshes, position_xz=(0.0, 0.0), heading_deg: float = 0.0,
@@ -428,13 +454,8 @@ def place_boat(meshes: BoatMeshes, position_xz=(0.0, 0.0), heading_deg: float = 
     heave
         Height [m] of that point above the water plane y = 0.
     """
-    rot = heading_rotation(heading_deg, rotation_deg)
-    shift = np.array([position_xz[0], heave - draft, position_xz[1]], dtype=float)
-    if heel_deg or pitch_deg:
-        # Turn about the waterplane's centre: v ↦ R_heading R_attitude (v − p₀) + p₀ + shift.
-        pivot = np.array([0.0, draft, 0.0])
-        rot = rot @ attitude_rotation(heel_deg, pitch_deg)
-        shift = shift + pivot - rot @ pivot
+    rot, shift = placement(position_xz, heading_deg, draft, rotation_deg, heel_deg=heel_deg,
+                           pitch_deg=pitch_deg, heave=heave)
     placed = {}
     for name, mesh in meshes.as_dict().items():
         verts = mesh.vertices @ rot.T + shift

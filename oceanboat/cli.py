@@ -62,6 +62,11 @@ HELP = {
                 "ru": "сравнить изображение Уиттеда с эталоном трассировки путей"},
     "export": {"en": "export the scene as Mitsuba XML for stock Mitsuba",
                "ru": "экспортировать сцену в XML Mitsuba"},
+    "new": {"en": "write a starter scene file: every parameter with its default, unit and range as comments",
+            "ru": ("записать заготовку сцены: каждый параметр со значением по умолчанию, "
+                   "единицами и диапазоном в комментариях")},
+    "new_file": {"en": "the scene file to write (.toml; an existing file is never replaced)",
+                 "ru": "файл сцены (.toml; существующий файл не заменяется)"},
     "scenes": {"en": "list the shipped scenes (render one by name: oceanboat render sunset)",
                "ru": "перечислить поставляемые сцены (построить по имени: oceanboat render sunset)"},
     "bench": {"en": "benchmark render time against pixel count", "ru": "замерить время построения от числа пикселей"},
@@ -163,6 +168,9 @@ def build_parser(lang: str) -> argparse.ArgumentParser:
     p = sub.add_parser("validate", help=_h("validate", lang), description=_h("validate", lang))
     _scene_arguments(p, lang)
     p.add_argument("--save", metavar="FILE.toml", help=_h("save", lang))
+
+    p = sub.add_parser("new", help=_h("new", lang), description=_h("new", lang))
+    p.add_argument("file", metavar="FILE.toml", help=_h("new_file", lang))
 
     p = sub.add_parser("sun", help=_h("sun", lang), description=_h("sun", lang))
     p.add_argument("--datetime", required=True, help=_h("datetime", lang))
@@ -269,7 +277,7 @@ def _cmd_render(args: argparse.Namespace, lang: str) -> None:
             from oceanboat.errors import ParameterError
 
             raise ParameterError("--workers", workers, "workers_local_only")
-        result = render(scene)
+        result = render(scene, progress=None)  # a bar over the bands, on a terminal
     else:
         client = cluster.open_client(args.dask, workers)
         try:
@@ -317,6 +325,21 @@ def _cmd_validate(args: argparse.Namespace, lang: str) -> None:
         save_scene(scene, args.save)
         _say(lang, "saved", path=args.save)
     _say(lang, "scene_ok", path=args.scene or "default")
+
+
+def _cmd_new(args: argparse.Namespace, lang: str) -> None:
+    """``oceanboat new FILE.toml``: a commented starter scene; an existing file is kept."""
+    from oceanboat.errors import ParameterError
+    from oceanboat.outputs import atomic_write_bytes, check_output_path
+    from oceanboat.starter import starter_text
+
+    path = check_output_path(args.file, "FILE.toml")
+    if path.suffix.lower() != ".toml":
+        raise ParameterError("FILE.toml", str(path), "file_extension", choices=".toml")
+    if path.exists():
+        raise ParameterError("FILE.toml", str(path), "output_exists")
+    atomic_write_bytes(path, starter_text().encode("utf-8"))
+    _say(lang, "saved", path=str(path))
 
 
 def _cmd_sun(args: argparse.Namespace, lang: str) -> None:
@@ -427,8 +450,9 @@ def _cmd_export(args: argparse.Namespace, lang: str) -> None:
     from oceanboat.outputs import check_output_path
 
     check_output_path(args.output, folder=True)
-    path = export_scene(_scene(args), args.output)
+    path = export_scene(_scene(args), args.output, progress=None)  # a bar, on a terminal
     _say(lang, "saved", path=str(path))
+    _say(lang, "export_render", script=str(path.parent / "render.sh"))
 
 
 def _cmd_dataset(args: argparse.Namespace, lang: str) -> None:
@@ -474,7 +498,7 @@ def _cmd_bench(args: argparse.Namespace, lang: str) -> None:
 COMMANDS = {"render": _cmd_render, "validate": _cmd_validate, "sun": _cmd_sun,
             "boat": _cmd_boat, "params": _cmd_params, "animate": _cmd_animate,
             "compare": _cmd_compare, "export": _cmd_export, "bench": _cmd_bench,
-            "dataset": _cmd_dataset, "scenes": _cmd_scenes}
+            "dataset": _cmd_dataset, "scenes": _cmd_scenes, "new": _cmd_new}
 
 
 def _language_from_argv(argv: list[str]) -> str | None:

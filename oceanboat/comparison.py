@@ -46,6 +46,7 @@ import numpy as np
 
 from oceanboat import outputs
 from oceanboat.params import check_count
+from oceanboat.progress import progress_bar
 from oceanboat.scene import Scene
 
 #: ε of the relative MSE, in display-linear units (white Lambert under 1 kW m⁻² = 1).
@@ -301,16 +302,6 @@ def _finite(data):
     return data
 
 
-def progress_bar(total: int, enabled: bool | None = None, unit: str = "render"):
-    """A tqdm bar on stderr, shown only on a terminal (``enabled=None``) or when asked."""
-    import sys
-
-    from tqdm import tqdm
-
-    shown = sys.stderr.isatty() if enabled is None else enabled
-    return tqdm(total=total, unit=unit, file=sys.stderr, disable=not shown, leave=False)
-
-
 def compare(scene: Scene, out_dir: str | Path, *, spp: int | None = None,
             ref_spp: int | None = None, progress: bool | None = None) -> dict:
     """Render ``scene`` with ``whitted`` (classic and consistent) and ``path``; write the results.
@@ -350,7 +341,7 @@ def compare(scene: Scene, out_dir: str | Path, *, spp: int | None = None,
     ref_spp = check_count(max(DEFAULT_REF_SPP, spp) if ref_spp is None else ref_spp,
                           "ref_spp", *REF_SPP_RANGE)
     out = Path(out_dir)
-    with progress_bar(4, progress) as bar:
+    with progress_bar(4, unit="render", desc="oceanboat compare", enabled=progress) as bar:
         renders = _comparison_renders(scene, spp, ref_spp, bar)
     result = _comparison_metrics(scene, renders, spp, ref_spp)
     result["files"] = _comparison_files(scene, out, renders)

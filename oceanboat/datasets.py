@@ -19,9 +19,10 @@ Every file is written atomically (write, then rename), the label file of an
 image last: an image is complete when its label file is there and names the
 dataset's key, so a killed run resumes (``resume``) with every written image
 valid; ``instances.json`` and ``manifest.json`` are rebuilt atomically at the
-end. One process renders with one :class:`~oceanboat.rendering.Renderer`
-updated in place from image to image; on Dask (:mod:`oceanboat.cluster`) each
-worker keeps its own.
+end. One process keeps its loaded scenes (:class:`RendererPool`: one
+:class:`~oceanboat.rendering.Renderer` per boat layout met) and updates them in
+place from image to image; on Dask (:mod:`oceanboat.cluster`) each worker keeps
+its own. Every boat (1 the ``boat`` group, i + 2 ``fleet[i]``) is one annotation.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ from typing import Any
 import numpy as np
 
 from oceanboat.errors import OceanboatError, ParameterError
+from oceanboat.progress import progress_bar
 
 #: Version of the file layout and label schema (part of the dataset key).
 FORMAT_VERSION = 1
@@ -52,7 +54,7 @@ RENDER_STREAM = 0x5EED
 #: Folders of the per-image files.
 FOLDERS = {"image": "images", "depth": "depth", "semantic": "semantic", "labels": "labels"}
 
-_WORKER: dict[str, Any] = {}  # in a Dask worker process: the dataset key → its renderer
+_WORKER: dict[str, Any] = {}  # in a Dask worker process: the dataset key → its RendererPool
 
 
 @dataclass(frozen=True)
@@ -119,53 +121,52 @@ def file_paths(out_dir, index: int, exr: bool = True) -> dict[str, Path]:
     return paths
 
 
-# -- keeping one renderer, updated in place ------------------------------------------------------
+# -- keeping loaded scenes, updated in place -------------------------------------------------------
 
-def _flat(value: Any, prefix: str = "") -> dict[str, Any]:
-    if isinstance(value, dict):
-        out: dict[str, Any] = {}
-        for k, v in value.items():
-            if k != "type":
-                out.update(_flat(v, f"{prefix}.{k}" if prefix else k))
-        return out
-    return {prefix: value}
+#: Loaded scenes a process keeps: one per boat layout met (the number of boats and their models),
+#: the most recently used first. Each holds its sea mesh and kernels (about 0.1–0.3 GB at 1280×720).
+POOL_SIZE = 3
 
 
-def _refresh_extras(renderer, old, new) -> bool:
-    """Write what ``Renderer.update`` leaves alone (field of view, boat colours); False if it cannot."""
-    from oceanboat import mitsuba_scene as ms
+def _layout(scene) -> tuple:
+    """What decides which loaded scene an image can reuse: the boats' count and models."""
+    return (scene.boat.model, tuple(entry.model for entry in scene.fleet))
 
-    params = renderer.params
-    changed = False
-    if new.camera.fov != old.camera.fov:
-        if "sensor.x_fov" not in params:
-            return False
-        params["sensor.x_fov"] = float(new.camera.fov)
-        changed = True
-    if new.boat != old.boat:
-        before, after = ms.boat_bsdfs(old), ms.boat_bsdfs(new)
-        if set(before) != set(after):
-            return False
-        for part, bsdf in after.items():
-            previous = _flat(before[part])
-            for path, value in _flat(bsdf).items():
-                if previous.get(path) == value:
-                    continue
-                key = f"boat_{part}.bsdf.{path}"
-                if key not in params:
-                    return False
-                params[key] = value
-                changed = True
-    if changed:
-        params.update()
-    return True
+
+class RendererPool:
+    """The loaded scenes of one process (:data:`POOL_SIZE` at most), each changed in place from image to image.
+
+    :meth:`prepared` gives a renderer showing ``scene``: one with the same boat layout
+    updated in place (:meth:`~oceanboat.rendering.Renderer.update`), or a new one when
+    none fits or the change cannot be made in place. The image is then the one a fresh
+    Renderer gives: the dataset's images do not depend on what the process rendered before.
+    """
+
+    def __init__(self) -> None:
+        self.renderers: list = []
+        self.builds = 0  # Renderers built (a new layout, or a change that cannot be made in place)
+
+    def prepared(self, scene):
+        key = _layout(scene)
+        for k, renderer in enumerate(self.renderers):
+            if _layout(renderer.scene) != key:
+                continue
+            del self.renderers[k]
+            reused, renderer = renderer, prepared_renderer(renderer, scene)
+            self.builds += renderer is not reused
+            break
+        else:
+            renderer = prepared_renderer(None, scene)
+            self.builds += 1
+        self.renderers.insert(0, renderer)
+        del self.renderers[POOL_SIZE:]
+        return renderer
 
 
 def prepared_renderer(renderer, scene):
     """``renderer`` changed in place to ``scene``, or a new Renderer when that cannot be done in place.
 
-    The image is then the same as from a Renderer built for ``scene``: the
-    dataset's images do not depend on which images a process rendered before.
+    The image is then the same as from a Renderer built for ``scene``.
     """
     from oceanboat.rendering import Renderer
 
@@ -173,14 +174,11 @@ def prepared_renderer(renderer, scene):
         return Renderer(scene)
     if renderer.scene == scene:
         return renderer
-    old = renderer.scene
     try:
         renderer.update(scene)
     except ParameterError as error:
         if error.reason_key != "fixed_in_place":
             raise
-        return Renderer(scene)
-    if not _refresh_extras(renderer, old, scene):
         return Renderer(scene)
     return renderer
 
@@ -218,37 +216,63 @@ def _conditions(scene) -> dict:
     return result
 
 
-def _annotations(labels, scene, camera, image_id: int, box) -> tuple[list[dict], list[dict]]:
-    """(visible, hidden) COCO annotations of the boat in ``labels`` (one boat per scene; ``box``: its amodal box)."""
+def boat_scenes(scene) -> list[tuple[int, Any]]:
+    """(instance id, the boat's own scene) of every boat: 1 the ``boat`` group, i + 2 ``fleet[i]``.
+
+    The instance id is also the boat's track id: its index in the scene, the same boat in
+    every frame of an animation.
+    """
+    from oceanboat.scene_boat import fleet_scenes
+
+    return [(1, scene)] + [(i + 2, sub) for i, sub in enumerate(fleet_scenes(scene))]
+
+
+def _annotations(labels, scene, camera, image_id: int, boxes: dict) -> tuple[list[dict], list[dict]]:
+    """(visible, hidden) COCO annotations of every boat in ``labels`` (``boxes``: id → its amodal box)."""
     from oceanboat.annotations import encode_mask, mask_bbox
 
     visible, hidden = [], []
-    mask = labels.instance == 1
-    amodal = labels.amodal
-    area = int(mask.sum())
-    record: dict[str, Any] = {
-        "id": image_id * 100 + 1, "image_id": image_id, "category_id": 1, "iscrowd": 0,
-        "instance_id": 1, "track_id": 0,
-        "amodal_segmentation": encode_mask(amodal), "amodal_area": int(amodal.sum()),
-        "amodal_bbox": box,
-        "visible_fraction": float(area / amodal.sum()) if amodal.sum() else 0.0,
-        "distance_m": float(np.linalg.norm(np.array([scene.boat.position[0], 0.0, scene.boat.position[1]])
-                                           - camera.t)),
-    }
-    if area:
-        record.update({"segmentation": encode_mask(mask), "area": area, "bbox": mask_bbox(mask),
-                       "depth_m": float(np.median(labels.depth[mask]))})
-        visible.append(record)
-    else:
-        hidden.append(record)
+    for number, sub in boat_scenes(scene):
+        mask = labels.instance == number
+        amodal = labels.amodal_of(number)
+        area, amodal_area = int(mask.sum()), int(amodal.sum())
+        x, z = sub.boat.position
+        record: dict[str, Any] = {
+            "id": image_id * 100 + number, "image_id": image_id, "category_id": 1, "iscrowd": 0,
+            "instance_id": number, "track_id": number,
+            "amodal_segmentation": encode_mask(amodal), "amodal_area": amodal_area,
+            "amodal_bbox": boxes.get(number, (None, None))[0],
+            "visible_fraction": float(area / amodal_area) if amodal_area else 0.0,
+            "distance_m": float(np.linalg.norm(np.array([x, 0.0, z]) - camera.t)),
+        }
+        if area:
+            record.update({"segmentation": encode_mask(mask), "area": area, "bbox": mask_bbox(mask),
+                           "depth_m": float(np.median(labels.depth[mask]))})
+            visible.append(record)
+        else:
+            hidden.append(record)
     return visible, hidden
 
 
-def render_image(renderer, base, spec, seed: int, index: int, out_dir, key: str, exr: bool = True):
-    """Render image ``index`` and write its files; (renderer, ImageTiming).
+def _amodal_region(boxes: dict, width: int, height: int) -> list[list[float]] | None:
+    """Boxes [x, y, w, h] holding each boat's whole projection (with a pixel's margin), those that meet
+    the picture; None (look everywhere) when a boat reaches behind the camera."""
+    whole = [b[1] for b in boxes.values()]
+    if any(b is None for b in whole):
+        return None
+    region = []
+    for x, y, w, h in whole:
+        x0, y0 = max(x - 1.0, 0.0), max(y - 1.0, 0.0)
+        x1, y1 = min(x + w + 1.0, float(width)), min(y + h + 1.0, float(height))
+        region.append([x0, y0, x1 - x0, y1 - y0] if x1 > x0 and y1 > y0 else [0.0, 0.0, -1.0, -1.0])
+    return region
 
-    ``renderer`` is the process's current one (or None); the one returned is
-    to be passed to the next call.
+
+def render_image(pool, base, spec, seed: int, index: int, out_dir, key: str, exr: bool = True):
+    """Render image ``index`` and write its files; (pool, ImageTiming).
+
+    ``pool`` is the process's :class:`RendererPool` (or None, or one Renderer); the
+    pool returned is to be passed to the next call.
     """
     from oceanboat import annotations as an
     from oceanboat.outputs import atomic_write, atomic_write_bytes, save_exr, save_png
@@ -256,20 +280,23 @@ def render_image(renderer, base, spec, seed: int, index: int, out_dir, key: str,
 
     t0 = time.perf_counter()
     scene, draws = image_scene(base, spec, seed, index)
-    renderer = prepared_renderer(renderer, scene)
+    if not isinstance(pool, RendererPool):
+        pool, first = RendererPool(), pool
+        if first is not None:
+            pool.renderers.append(first)
+    renderer = pool.prepared(scene)
     r_seed = render_seed(seed, index)
     t1 = time.perf_counter()
     result = renderer.render(seed=r_seed)
     t2 = time.perf_counter()
     camera = an.camera_model(scene)
-    box, region = an.boat_boxes(scene, camera)  # the amodal pass looks through the sea only in region
-    labels = an.pixel_centre_pass(renderer, None if region is None else
-                                  [region[0] - 1, region[1] - 1, region[2] + 2, region[3] + 2])
+    boxes = an.loaded_boat_boxes(renderer, camera)  # the amodal pass looks through the sea only in region
+    labels = an.pixel_centre_pass(renderer, _amodal_region(boxes, scene.render.width, scene.render.height))
     round_sea = an.sea_is_round(renderer)
     height = float(scene.camera.position[1])
     horizon = an.horizon_line(camera, an.sea_horizon_dip(height, round_sea))
     image_id = index + 1
-    visible, hidden = _annotations(labels, scene, camera, image_id, box)
+    visible, hidden = _annotations(labels, scene, camera, image_id, boxes)
     paths = file_paths(out_dir, index, exr)
     rel = {kind: path.relative_to(out_dir).as_posix() for kind, path in paths.items()}
     w, h = scene.render.width, scene.render.height
@@ -302,7 +329,7 @@ def render_image(renderer, base, spec, seed: int, index: int, out_dir, key: str,
     # Last: its presence says the image is complete.
     atomic_write_bytes(paths["labels"], json.dumps(record, indent=1, default=str).encode("utf-8"))
     t4 = time.perf_counter()
-    return renderer, ImageTiming(index, t1 - t0, t2 - t1, t3 - t2, t4 - t3)
+    return pool, ImageTiming(index, t1 - t0, t2 - t1, t3 - t2, t4 - t3)
 
 
 def _image_task(base, spec, seed: int, index: int, out_dir: str, key: str, exr: bool) -> ImageTiming:
@@ -315,8 +342,8 @@ def _image_task(base, spec, seed: int, index: int, out_dir: str, key: str, exr: 
             dr.set_thread_count(int(threads))
         _WORKER.clear()
         _WORKER[key] = None
-    renderer, timing = render_image(_WORKER[key], base, spec, seed, index, Path(out_dir), key, exr)
-    _WORKER[key] = renderer
+    pool, timing = render_image(_WORKER[key], base, spec, seed, index, Path(out_dir), key, exr)
+    _WORKER[key] = pool
     return timing
 
 
@@ -390,7 +417,8 @@ def manifest(base, spec, seed: int, n: int, key: str, exr: bool) -> dict:
                               "from the vary spec, the full scene, render_seed",
         "instances.json": "COCO instances of the whole set (pycocotools loads it); extra fields: "
                           "annotations[].amodal_segmentation (RLE, the boat above mean sea level as if no wave "
-                          "stood in front), amodal_area, amodal_bbox (projected, unclipped, may leave the picture), "
+                          "or other boat stood in front), amodal_area, amodal_bbox (projected, unclipped, may "
+                          "leave the picture), "
                           "visible_fraction, instance_id, track_id, depth_m, distance_m; images[].horizon, camera, "
                           "conditions; hidden_annotations (top level)",
         "manifest.json": "this file",
@@ -409,19 +437,12 @@ def manifest(base, spec, seed: int, n: int, key: str, exr: bool) -> dict:
                 "horizon": "mean-sea-level horizon of the rendered sea: dip arccos(R/(R+h)) on a round-Earth sea, "
                            "0 on a flat sea plane (horizon_round_earth: always the round Earth's); left/right: "
                            "points on the borders u = 0 and u = W, angle_deg + clockwise, offset_px: v at u = W/2",
-                "ids": "image id = index + 1; annotation id = 100 image id + instance id",
+                "ids": "image id = index + 1; instance id = track id = the boat's index in the scene (1 the boat "
+                       "group, i + 2 fleet[i]: the same boat in every frame of an animation), as in the unfiltered "
+                       "pixel-centre id pass; annotation id = 100 image id + instance id",
                 "determinism": "image = f(seed, index): vary draws from SeedSequence([seed, index, crc32(name)]), "
                                "render seed from SeedSequence([seed, index, 0x5EED])"},
             "categories": an.CATEGORIES, "vary": spec.to_dict(), "scene": portable_dict(base)}
-
-
-def _progress(total: int, initial: int, enabled: bool):
-    import sys
-
-    from tqdm import tqdm
-
-    return tqdm(total=total, initial=initial, unit="image", file=sys.stderr,
-                disable=not (enabled and sys.stderr.isatty()), dynamic_ncols=True, desc="oceanboat dataset")
 
 
 def _resolve_vary(vary, base):
@@ -535,21 +556,23 @@ def _dataset_locked(base, spec, seed, n, out_dir: Path, key, *, exr, resume, ove
         try:
             futures = [client.submit(_image_task, base, spec, seed, i, str(out_dir), key, exr, pure=False)
                        for i in pending]
-            with _progress(n, len(kept), progress) as bar:
+            with progress_bar(n, unit="image", desc="oceanboat dataset", enabled=progress,
+                              initial=len(kept)) as bar:
                 for future in as_completed(futures):
                     timings.append(future.result())
                     bar.update(1)
         finally:
             cluster.close_client(client)
     elif pending:
-        renderer = None
-        with _progress(n, len(kept), progress) as bar:
+        pool = RendererPool()
+        with progress_bar(n, unit="image", desc="oceanboat dataset", enabled=progress,
+                              initial=len(kept)) as bar:
             for index in pending:
                 start = time.perf_counter()
-                if renderer is None:
-                    renderer = prepared_renderer(None, image_scene(base, spec, seed, index)[0])
+                if not pool.renderers:
+                    pool.prepared(image_scene(base, spec, seed, index)[0])
                     build_s = time.perf_counter() - start
-                renderer, timing = render_image(renderer, base, spec, seed, index, out_dir, key, exr)
+                pool, timing = render_image(pool, base, spec, seed, index, out_dir, key, exr)
                 timings.append(timing)
                 bar.update(1)
     coco = build_coco(out_dir, n, exr)
@@ -563,7 +586,7 @@ def _dataset_locked(base, spec, seed, n, out_dir: Path, key, *, exr, resume, ove
 
 
 def throughput(timings: list[ImageTiming], wall_s: float) -> dict:
-    """Images per hour over ``wall_s``, and the mean per-image split (render, overhead) [s]."""
+    """Images per hour over ``wall_s``, the mean per-image split (render, overhead) [s], and the median image's."""
     count = len(timings)
     render = float(np.mean([t.render_s for t in timings])) if count else math.nan
     overhead = float(np.mean([t.overhead_s for t in timings])) if count else math.nan
@@ -572,8 +595,14 @@ def throughput(timings: list[ImageTiming], wall_s: float) -> dict:
             "overhead_fraction": overhead / render if count and render else math.nan,
             "labels_s": float(np.mean([t.labels_s for t in timings])) if count else math.nan,
             "write_s": float(np.mean([t.write_s for t in timings])) if count else math.nan,
-            "prepare_s": float(np.mean([t.prepare_s for t in timings])) if count else math.nan}
+            "prepare_s": float(np.mean([t.prepare_s for t in timings])) if count else math.nan,
+            # The median image: what a long run settles to once each boat layout is loaded and compiled.
+            "median_render_s": float(np.median([t.render_s for t in timings])) if count else math.nan,
+            "median_overhead_s": float(np.median([t.overhead_s for t in timings])) if count else math.nan,
+            "median_overhead_fraction": float(np.median([t.overhead_s / t.render_s for t in timings]))
+            if count else math.nan}
 
 
-__all__ = ["DatasetResult", "ImageTiming", "build_coco", "dataset", "dataset_key", "file_paths", "image_scene",
-           "is_complete", "manifest", "prepared_renderer", "render_image", "render_seed", "throughput"]
+__all__ = ["DatasetResult", "ImageTiming", "POOL_SIZE", "RendererPool", "boat_scenes", "build_coco", "dataset",
+           "dataset_key", "file_paths", "image_scene", "is_complete", "manifest", "prepared_renderer", "render_image",
+           "render_seed", "throughput"]

@@ -2,7 +2,9 @@
 
 :func:`export_scene` writes into one folder (all paths in the XML relative):
 
-* ``scene.xml`` (version 3.0.0): Mitsuba's ``path`` integrator, the camera
+* ``scene.xml`` (version 3.0.0): Mitsuba's ``path`` integrator (``volpath``
+  when a boat material has an ``attenuation``: its shape then encloses an
+  absorbing ``homogeneous`` medium, as under oceanboat's ``path``), the camera
   (``perspective``, ``multijitter`` or ``independent`` sampler, box-filtered
   float32 ``hdrfilm``), the sky (``envmap`` from ``sky.exr``), the sun
   (``sphere`` with an ``area`` emitter), the boat and the water;
@@ -73,6 +75,7 @@ from oceanboat import mitsuba_scene as ms
 from oceanboat import outputs, sea_mesh
 from oceanboat.errors import ParameterError
 from oceanboat.noise import octave_lattices, octave_noise
+from oceanboat.progress import progress_bar
 from oceanboat.sampling import multijitter_round_up
 from oceanboat.scene import Scene
 from oceanboat.water import FADE_END, FADE_START, MIN_COS, octave_drift
@@ -205,23 +208,15 @@ def ring_layout(scene: Scene, water: dict) -> tuple[list[float], int]:
 
 def _write_ply(path: Path, vertices: np.ndarray, faces: np.ndarray,
                uv: np.ndarray | None = None) -> None:
-    """A binary little-endian PLY with positions, optional uv, and triangles."""
-    fields = [("x", "<f4"), ("y", "<f4"), ("z", "<f4")]
-    if uv is not None:
-        fields += [("u", "<f4"), ("v", "<f4")]
-    data = np.zeros(len(vertices), dtype=fields)
-    data["x"], data["y"], data["z"] = vertices.T.astype(np.float32)
-    if uv is not None:
-        data["u"], data["v"] = uv.T.astype(np.float32)
-    head = ["ply", "format binary_little_endian 1.0", f"element vertex {len(vertices)}"]
-    head += [f"property float {name}" for name, _ in fields]
-    head += [f"element face {len(faces)}", "property list uchar int vertex_indices",
-             "end_header"]
-    tris = np.zeros(len(faces), dtype=[("n", "u1"), ("i", "<i4", (3,))])
-    tris["n"] = 3
-    tris["i"] = faces
-    blob = ("\n".join(head) + "\n").encode("ascii") + data.tobytes() + tris.tobytes()
-    outputs.atomic_write_bytes(path, blob)
+    """A binary little-endian PLY (trimesh's writer) with positions, optional uv (as float
+    vertex properties ``u``, ``v``, which Mitsuba's ``ply`` reads), and triangles."""
+    import trimesh
+
+    attributes = {} if uv is None else {"u": np.asarray(uv[:, 0], dtype=np.float32),
+                                        "v": np.asarray(uv[:, 1], dtype=np.float32)}
+    mesh = trimesh.Trimesh(np.asarray(vertices, dtype=np.float32), np.asarray(faces),
+                           process=False, vertex_attributes=attributes)
+    outputs.atomic_write_bytes(path, mesh.export(file_type="ply", encoding="binary"))
 
 
 def _save_bitmap(mi, path: Path, pixels: np.ndarray) -> None:
@@ -424,10 +419,32 @@ def _copy_texture(path, out: Path, name: str) -> str:
 
 
 #: What an export folder holds: a folder of only these names is replaced whole.
-EXPORT_NAMES = frozenset({"scene.xml", "sky.exr", "meshes", "textures"})
+EXPORT_NAMES = frozenset({"scene.xml", "sky.exr", "meshes", "textures", "manifest.json",
+                          "render.sh"})
+
+#: ``render.sh``: how to render an export with stock Mitsuba, as one command line. Dr.Jit's
+#: CPU backend needs libLLVM ≥ 16 (Debian's 14 is refused, 15 aborts): the script takes the
+#: one pip installs into the Python's prefix (``karellen-llvm-core``) unless
+#: ``DRJIT_LIBLLVM_PATH`` is set.
+RENDER_SCRIPT = (
+    "#!/bin/sh\n"
+    "# Render this export with stock Mitsuba 3, no oceanboat needed: sh render.sh [PYTHON]"
+    " -> scene.exr\n"
+    "# (PYTHON: an interpreter with mitsuba installed, default python3; Dr.Jit needs"
+    " libLLVM >= 16.)\n"
+    + " && ".join([
+        'cd "$(dirname "$0")"',
+        'PY="${1:-python3}"',
+        'LLVM="${DRJIT_LIBLLVM_PATH:-$("$PY" -c \'import glob, sys; '
+        'print(([""] + sorted(glob.glob(sys.prefix + "/lib/libLLVM*.so*")))[-1])\')}"',
+        '{ [ -z "$LLVM" ] || export DRJIT_LIBLLVM_PATH="$LLVM"; }',
+        '"$PY" -c "import mitsuba as mi; mi.set_variant(\'llvm_ad_rgb\'); '
+        'mi.util.write_bitmap(\'scene.exr\', mi.render(mi.load_file(\'scene.xml\')))"',
+    ]) + "\n")
 
 
-def export_scene(scene: Scene, out_dir: str | Path, *, water_map: str = "normalmap") -> Path:
+def export_scene(scene: Scene, out_dir: str | Path, *, water_map: str = "normalmap",
+                 progress: bool | None = False) -> Path:
     """Write ``scene`` as Mitsuba 3 XML that stock Mitsuba renders, all or nothing.
 
     Everything is written into a hidden folder next to ``out_dir`` and then
@@ -436,15 +453,18 @@ def export_scene(scene: Scene, out_dir: str | Path, *, water_map: str = "normalm
     into one folder never mix. A folder holding only an earlier export is
     replaced whole; one holding other files too keeps them (the export's
     files are moved in, ``scene.xml`` last). Parameters and result as
-    :func:`_export_into`.
+    :func:`_export_into`; ``progress``: a bar on stderr over the export's
+    steps (``None``: on a terminal; ``False``: never).
     """
     import os
     import tempfile
 
     from oceanboat.frames import FolderLock
+    from oceanboat.mount import world_scene
     from oceanboat.rendering import _check_scene
 
     _check_scene(scene)
+    scene = world_scene(scene)  # a camera riding the boat or a buoy, in the world frame
     if water_map not in WATER_MAPS:
         raise ParameterError("export.water_map", water_map, "choice", choices=", ".join(WATER_MAPS))
     out = Path(out_dir)
@@ -467,7 +487,7 @@ def export_scene(scene: Scene, out_dir: str | Path, *, water_map: str = "normalm
             umask = os.umask(0)
             os.umask(umask)
             os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes it private
-            _export_into(scene, staging, water_map=water_map)
+            _export_into(scene, staging, water_map=water_map, progress=progress)
             _swap_in(staging, out)
         finally:
             shutil.rmtree(staging, ignore_errors=True)
@@ -509,7 +529,8 @@ def _swap_in(staging: Path, out: Path) -> None:
         raise OceanboatError("output_dir", path=str(out), detail=error.strerror or str(error)) from None
 
 
-def _export_into(scene: Scene, out_dir: str | Path, *, water_map: str = "normalmap") -> Path:
+def _export_into(scene: Scene, out_dir: str | Path, *, water_map: str = "normalmap",
+                 progress: bool | None = False) -> Path:
     """Write ``scene`` as Mitsuba 3 XML with its meshes and bitmaps (see the module docstring).
 
     Parameters
@@ -529,15 +550,22 @@ def _export_into(scene: Scene, out_dir: str | Path, *, water_map: str = "normalm
     -------
     Path of ``scene.xml``.
     """
-    from oceanboat.runtime import load_mitsuba
-
     if water_map not in WATER_MAPS:
         raise ParameterError("export.water_map", water_map, "choice", choices=", ".join(WATER_MAPS))
+    with progress_bar(4, unit="step", desc="oceanboat export", enabled=progress) as bar:
+        return _export_steps(scene, Path(out_dir), water_map, bar.update)
+
+
+def _export_steps(scene: Scene, out: Path, water_map: str, step) -> Path:
+    """:func:`_export_into`'s work: the sky, the water, the boat, the XML (``step()`` after each)."""
+    from oceanboat.runtime import load_mitsuba
+
     mi = load_mitsuba(scene.render.variant)
-    out = Path(out_dir)
     light = ms.lighting(scene, mi)
     root = ET.Element("scene", version="3.0.0")
-    integrator = _el(root, "integrator", type="path", id="integrator")
+    # Absorbing boat materials (attenuation > 0) need media: stock volpath.
+    kind = "volpath" if ms.has_absorbing_media(_as_path(scene)) else "path"
+    integrator = _el(root, "integrator", type=kind, id="integrator")
     _el(integrator, "integer", name="max_depth", value=scene.render.max_depth)
     _sensor_xml(root, mi, scene)
 
@@ -550,26 +578,80 @@ def _export_into(scene: Scene, out_dir: str | Path, *, water_map: str = "normalm
     emitter = _el(sun, "emitter", type="area")
     _rgb(emitter, "radiance", ms._visible_sun_radiance(light))
 
+    step()
     _water_xml(root, mi, scene, out, water_map)
+    step()
 
-    meshes = ms.boat_shapes(scene)
-    bsdfs = ms.boat_bsdfs(scene.replace("render.integrator", "path")
-                          .replace("render.boat_bsdf", "microfacet"), stock_only=True)
-    for part in ms.boat_parts(scene):
-        mesh = ms.to_mi_mesh(mi, f"boat_{part}", meshes[part], {"type": "diffuse"})
-        name = f"meshes/boat_{part}.ply"
-        outputs.atomic_write(out / name, lambda tmp, m=mesh: m.write_ply(str(tmp)))
-        shape = _el(root, "shape", type="ply", id=f"boat_{part}")
-        _el(shape, "string", name="filename", value=name)
-        _bsdf_xml(shape, bsdfs[part], out, f"boat_{part}")
+    _boat_xml(root, mi, scene, out, "boat_")
+    from oceanboat.scene_boat import fleet_scenes
 
+    for index, sub in enumerate(fleet_scenes(scene)):  # a fleet's boats as plain meshes, world frame
+        _boat_xml(root, mi, sub, out, f"boat{ms.fleet_instance_id(index)}_")
+
+    step()
+    _write_manifest(out, scene)
     ET.indent(root)
     text = ('<?xml version="1.0" encoding="utf-8"?>\n'
             "<!-- Exported by oceanboat: renders in stock Mitsuba 3 (mi.load_file). -->\n"
             + haze_note(scene) + ET.tostring(root, encoding="unicode") + "\n")
     path = out / "scene.xml"
     outputs.atomic_write_bytes(path, text.encode("utf-8"))
+    step()
     return path
+
+
+def _as_path(scene: Scene) -> Scene:
+    """The scene as the export writes it: ``path`` (stock BSDFs, absorbing media)."""
+    return scene.replace("render.integrator", "path")
+
+
+def _boat_xml(root, mi, scene: Scene, out: Path, prefix: str) -> None:
+    """The scene's boat: a PLY per render shape (``meshes/{prefix}{part}.ply``) with its stock BSDF."""
+    meshes = ms.boat_shapes(scene)
+    bsdfs = ms.boat_bsdfs(scene.replace("render.integrator", "path")
+                          .replace("render.boat_bsdf", "microfacet"), stock_only=True)
+    for part in ms.boat_parts(scene):
+        mesh = ms.to_mi_mesh(mi, f"{prefix}{part}", meshes[part], {"type": "diffuse"})
+        name = f"meshes/{prefix}{part}.ply"
+        outputs.atomic_write(out / name, lambda tmp, m=mesh: m.write_ply(str(tmp)))
+        shape = _el(root, "shape", type="ply", id=f"{prefix}{part}")
+        _el(shape, "string", name="filename", value=name)
+        _bsdf_xml(shape, bsdfs[part], out, f"{prefix}{part}")
+        attenuation = ms.path_media(_as_path(scene)).get(part, 0.0)
+        if attenuation > 0.0:  # Beer–Lambert inside: ms.absorbing_medium
+            medium = _el(shape, "medium", type="homogeneous", name="interior")
+            _el(medium, "float", name="sigma_t", value=_num(attenuation))
+            _el(medium, "float", name="albedo", value="0")
+            _el(medium, "boolean", name="sample_emitters", value="false")
+
+
+def _write_manifest(out: Path, scene: Scene) -> None:
+    """``manifest.json`` (what each file is, the scene and its seed) and ``render.sh``."""
+    import json
+
+    from oceanboat._version import __version__
+    from oceanboat.scene import portable_dict
+
+    files = {"scene.xml": "the Mitsuba 3 scene (stock plugins only; paths relative)",
+             "sky.exr": "the baked environment: sky above the horizon, deep water below",
+             "render.sh": "how to render it with stock Mitsuba: sh render.sh [PYTHON]",
+             "manifest.json": "this file"}
+    for path in sorted(out.rglob("*")):
+        name = path.relative_to(out).as_posix()
+        if path.is_file() and name.startswith(("meshes/", "textures/")):
+            files[name] = ("a mesh (binary PLY)" if name.startswith("meshes/")
+                           else "a bitmap the scene reads")
+    note = haze_note(scene).strip()
+    manifest = {"what": "an oceanboat export of a scene to Mitsuba 3 XML",
+                "oceanboat": __version__, "seed": scene.render.seed, "spp": scene.render.spp,
+                "integrator": "volpath" if ms.has_absorbing_media(_as_path(scene)) else "path",
+                "render": "sh render.sh",
+                "differences": [note.removeprefix("<!-- ").removesuffix(" -->")] if note else [],
+                "files": files, "scene": portable_dict(scene)}
+    outputs.atomic_write_bytes(out / "manifest.json",
+                               json.dumps(manifest, indent=1, default=str).encode("utf-8"))
+    outputs.atomic_write_bytes(out / "render.sh", RENDER_SCRIPT.encode("utf-8"))
+    (out / "render.sh").chmod(0o755)
 
 
 def haze_note(scene: Scene) -> str:

@@ -36,6 +36,8 @@ import math
 
 import numpy as np
 
+from oceanboat.memory import release_rows, row_chunks
+
 #: View transforms by name (``render.view``).
 VIEWS = ("standard", "agx")
 #: Middle grey of the display-linear scale.
@@ -102,8 +104,17 @@ def auto_exposure(radiance: np.ndarray, key: float = MIDDLE_GREY) -> float:
     Reinhard et al. (2002): L̄ = exp(mean(log(δ + Y))), δ = 10⁻⁶; EV =
     log2(key / L̄), clipped to ±20 (δ keeps a black picture at +17.5).
     """
-    y = scene_linear(np.asarray(radiance)[..., :3]) @ LUMINANCE
-    mean_log = float(np.mean(np.log(1e-6 + y))) if y.size else 0.0
+    radiance = np.asarray(radiance)
+    if radiance.ndim == 3 and radiance.size:  # in chunks of rows: no picture-sized temporaries
+        total = 0.0
+        for rows in row_chunks(*radiance.shape[:2]):
+            y = scene_linear(radiance[rows][..., :3]) @ LUMINANCE
+            total += float(np.sum(np.log(1e-6 + y), dtype=np.float64))
+            release_rows(radiance, rows)
+        mean_log = total / (radiance.shape[0] * radiance.shape[1])
+    else:
+        y = scene_linear(radiance[..., :3]) @ LUMINANCE
+        mean_log = float(np.mean(np.log(1e-6 + y))) if y.size else 0.0
     return float(np.clip(math.log2(key) - mean_log / math.log(2.0), -20.0, 20.0))
 
 

@@ -111,6 +111,49 @@ def complete_frames(out_dir, n_frames: int, size: tuple[int, int], ext: str = "p
             if is_complete_frame(frame_path(out_dir, i, ext, digits), size)]
 
 
+#: The manifest of a folder of frames: what each file is, and the scene and seed they show.
+MANIFEST = "animation.json"
+
+
+def write_manifest(out_dir, scene, key: str) -> Path:
+    """Write ``MANIFEST`` into ``out_dir`` atomically: the frames' names, times, scene and seed.
+
+    ``key`` is the :func:`scene_key`; :func:`pending_frames` refuses to resume
+    into a folder whose manifest holds another.
+    """
+    import json
+
+    from oceanboat._version import __version__
+    from oceanboat.outputs import atomic_write_bytes
+    from oceanboat.scene import portable_dict
+
+    a = scene.animation
+    digits = frame_digits(a.frames)
+    manifest = {
+        "what": "the frames of an oceanboat animation",
+        "oceanboat": __version__, "scene_key": key, "seed": scene.render.seed,
+        "frames": a.frames, "fps": a.fps, "dt_s": a.dt,
+        "size": [scene.render.width, scene.render.height],
+        "files": {frame_path(".", 0, "png", digits).name.replace("0" * digits, "#" * digits):
+                  f"frame i (0 … {a.frames - 1}) at t = i · {a.dt:g} s: 8-bit sRGB PNG, its "
+                  f"scene key in the text chunk {SCENE_KEY!r}", MANIFEST: "this file"},
+        "scene": portable_dict(scene),
+    }
+    path = Path(out_dir) / MANIFEST
+    atomic_write_bytes(path, json.dumps(manifest, indent=1, default=str).encode("utf-8"))
+    return path
+
+
+def manifest_key(out_dir) -> str | None:
+    """The scene key of ``out_dir``'s manifest (None when there is none or it cannot be read)."""
+    import json
+
+    try:
+        return json.loads((Path(out_dir) / MANIFEST).read_text(encoding="utf-8")).get("scene_key")
+    except (OSError, ValueError, AttributeError):
+        return None
+
+
 def pending_frames(out_dir, n_frames: int, size: tuple[int, int], *, resume: bool,
                    overwrite: bool = False, ext: str = "png", key: str | None = None) -> list[int]:
     """The frames still to render.
@@ -130,6 +173,9 @@ def pending_frames(out_dir, n_frames: int, size: tuple[int, int], *, resume: boo
     """
     digits = frame_digits(n_frames)
     if resume:
+        recorded = manifest_key(out_dir)
+        if key is not None and recorded is not None and recorded != key:
+            raise OceanboatError("resume_other_scene", path=str(out_dir), index=0)
         done = complete_frames(out_dir, n_frames, size, ext, digits)
         if key is not None:
             for i in done:

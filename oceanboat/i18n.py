@@ -183,6 +183,22 @@ MESSAGES: dict[str, dict[str, str]] = {
         "en": "cannot use {path}: {detail}",
         "ru": "невозможно использовать {path}: {detail}",
     },
+    "memory_limit": {
+        "en": ("a {width}×{height} render needs at least {needed} GB of memory, more than the "
+               "limit of {limit} GB; raise render.memory_limit (0: half of the machine's memory) "
+               "or render a smaller picture"),
+        "ru": ("для изображения {width}×{height} нужно не меньше {needed} ГБ памяти, больше "
+               "предела {limit} ГБ; увеличьте render.memory_limit (0: половина памяти машины) "
+               "или постройте изображение поменьше"),
+    },
+    "output_exists": {
+        "en": "the file exists; choose another name (it is never replaced)",
+        "ru": "файл уже существует; выберите другое имя (он не заменяется)",
+    },
+    "export_render": {
+        "en": "render it with stock Mitsuba: sh {script} [PYTHON]  (writes scene.exr beside it)",
+        "ru": "построить его обычной Mitsuba: sh {script} [PYTHON]  (пишет scene.exr рядом)",
+    },
     "out_of_memory": {
         "en": "not enough memory ({detail}); try a smaller picture (render.width, render.height)",
         "ru": "не хватает памяти ({detail}); попробуйте изображение поменьше (render.width, render.height)",
@@ -248,6 +264,42 @@ MESSAGES: dict[str, dict[str, str]] = {
     "energy_sum": {
         "en": "kd + ks + kr + kt = {total} exceeds 1: the material would reflect more light than it receives",
         "ru": "kd + ks + kr + kt = {total} больше 1: материал отражал бы больше света, чем получает",
+    },
+    "mesh_unreadable": {
+        "en": "the file cannot be read as a glTF/GLB, OBJ or PLY mesh: {detail}",
+        "ru": "файл не читается как сетка glTF/GLB, OBJ или PLY: {detail}",
+    },
+    "mesh_empty": {
+        "en": "the file holds no triangles (a mesh of a boat is needed)",
+        "ru": "в файле нет треугольников (нужна сетка лодки)",
+    },
+    "mesh_too_many_faces": {
+        "en": "the mesh has more than {limit} triangles",
+        "ru": "в сетке больше {limit} треугольников",
+    },
+    "mesh_nonfinite": {
+        "en": "the mesh has NaN or infinite vertex coordinates",
+        "ru": "у вершин сетки есть координаты NaN или бесконечность",
+    },
+    "mesh_absurd_size": {
+        "en": "the model's size {size} (along +Z, the bow, and overall) must be from {low} to {high} units",
+        "ru": "размер модели {size} (вдоль +Z, к носу, и в целом) должен быть от {low} до {high} единиц",
+    },
+    "mesh_proportions": {
+        "en": "the model's {what} is {ratio} × its length (+Z, the bow axis); a boat's is {low} to {high}",
+        "ru": "{what} модели — {ratio} × её длины (+Z, ось к носу); у лодки от {low} до {high}",
+    },
+    "mesh_needed": {
+        "en": "boat.model = \"mesh\" needs a mesh file here (glTF/GLB, OBJ or PLY)",
+        "ru": "для boat.model = \"mesh\" здесь нужен файл сетки (glTF/GLB, OBJ или PLY)",
+    },
+    "fleet_index": {
+        "en": "there is no fleet entry {index}: the fleet has {count} (the next is fleet[{count}])",
+        "ru": "записи флота {index} нет: во флоте {count} (следующая — fleet[{count}])",
+    },
+    "fleet_entries": {
+        "en": "please enter an array of at most {most} tables ([[fleet]] entries)",
+        "ru": "введите массив не более чем из {most} таблиц (записей [[fleet]])",
     },
     "texture_unreadable": {
         "en": "the image file cannot be read as BMP, PNG, JPEG or EXR: {detail}",
@@ -397,6 +449,14 @@ MESSAGES: dict[str, dict[str, str]] = {
     "vary_relative": {
         "en": "a relative draw needs a number, vector, colour or date parameter, not a {kind} one",
         "ru": "относительная выборка возможна для числа, вектора, цвета или даты, а не для параметра типа {kind}",
+    },
+    "vary_absolute": {
+        "en": "range [m] and bearing [deg] are drawn as they are: please leave out relative",
+        "ru": "дальность [м] и пеленг [град] выбираются как есть: уберите relative",
+    },
+    "vary_conflict": {
+        "en": "range and bearing place the boat: please draw them or {other}, not both",
+        "ru": "дальность и пеленг задают место лодки: выбирайте их или {other}, но не всё вместе",
     },
     "vary_values": {
         "en": "please enter a non-empty array of the parameter's values",

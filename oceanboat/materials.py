@@ -321,8 +321,14 @@ def sloop_physical_bsdf_dict(shape: str, color, *, stock_only: bool = False) -> 
     (reflectance (1 − τ)·C, transmittance τ·C, τ = :data:`SAIL_TRANSMISSION`).
     With ``stock_only`` (what stock Mitsuba must load: ``oceanboat export``)
     the sails become stock ``principledthin`` with diffuse transmission
-    ``diff_trans`` = 2τ and no specular transmission (its thin dielectric coat
-    adds a faint sheen the cloth does not have).
+    ``diff_trans`` = 2τ and no specular transmission. With ``spec_trans`` = 0
+    its dielectric lobes are off (``principledthin.cpp`` weights them by
+    ``spec_trans``): what differs from ``sailcloth`` is the reflected
+    (1 − τ)·C share, Disney's diffuse (Schlick-shaped, with the retro-reflection
+    of roughness 1) instead of Lambert's; the τ·C transmission is Lambert in
+    both. On the sloop at 128×72 it makes the boat region 2.7 % brighter
+    (measured, ``path``), so the export agreement test renders oceanboat's
+    reference with the same ``principledthin`` (``tests/test_export.py``).
     """
     if shape in ("hull", "stripe"):
         bsdf = {"type": "roughplastic", "distribution": "beckmann", "alpha": 0.05,
@@ -371,3 +377,53 @@ def sloop_bsdf_dicts(sloop: Any, shapes, *, physical: bool, stock_only: bool = F
             result[shape] = material_bsdf_dict(SLOOP_WHITTED[shape], color=color,
                                                prefix=f"sloop.{shape}")
     return result
+
+
+# --------------------------------------------------------------------------
+# An imported boat's glTF PBR factors (``boat.model = "mesh"``, :mod:`oceanboat.mesh_boat`).
+
+#: Fresnel reflectance at normal incidence of a dielectric coat (ior 1.5), glTF's 0.04.
+DIELECTRIC_F0 = 0.04
+
+
+def pbr_to_phong(metallic: float, roughness: float) -> Material:
+    """The Whitted material that fits a glTF metallic-roughness finish (colour aside).
+
+    A rough lobe of Beckmann α = roughness² becomes a Phong lobe of exponent
+    p = (1/α² − 1)/2 (the inverse of :func:`phong_to_beckmann`, 1–10000); the
+    specular weight is the Fresnel reflectance at normal incidence, 0.04 for a
+    dielectric and 0.5 (a mean metal's, tinted by nothing) for a metal, blended
+    by ``metallic``; a smooth finish (roughness < 0.3) sends part of it to the
+    mirror lobe kr. The diffuse weight is (1 − metallic)·(1 − F0), with a floor
+    of 0.25 for a metal so that its colour shows under Whitted's white
+    highlights; ka = kd. kd + ks + kr ≤ 1.
+    """
+    m = min(max(float(metallic), 0.0), 1.0)
+    r = min(max(float(roughness), 0.0), 1.0)
+    alpha = max(r * r, 1e-2)
+    exponent = min(max(0.5 * (1.0 / (alpha * alpha) - 1.0), 1.0), 10000.0)
+    f0 = (1.0 - m) * DIELECTRIC_F0 + m * 0.5
+    kd = max((1.0 - m) * (1.0 - DIELECTRIC_F0), 0.25 * m)
+    mirror = max(0.0, 1.0 - r / 0.3)
+    ks, kr = f0 * (1.0 - mirror) + 0.02, f0 * mirror
+    total = kd + ks + kr
+    if total > 0.999:
+        kd, ks, kr = (0.999 * k / total for k in (kd, ks, kr))
+    return Material(ka=round(kd, 6), kd=round(kd, 6), ks=round(ks, 6), phong_exponent=exponent,
+                    kr=round(kr, 6), kt=0.0)
+
+
+def mesh_bsdf_dict(part: Any, *, physical: bool) -> dict:
+    """The BSDF dict of one imported part (its ``base_color``, ``metallic``, ``roughness``).
+
+    ``physical`` (``render.integrator = "path"``, and ``oceanboat export``):
+    Mitsuba's stock ``principled`` with the glTF factors, two-sided (an
+    imported mesh's winding is not trusted); else ``whitted_material`` with
+    :func:`pbr_to_phong`.
+    """
+    if physical:
+        return {"type": "twosided", "bsdf": {
+            "type": "principled", "base_color": _rgb(part.base_color),
+            "metallic": float(part.metallic), "roughness": float(part.roughness)}}
+    return material_bsdf_dict(pbr_to_phong(part.metallic, part.roughness), color=part.base_color,
+                              prefix="boat.mesh")

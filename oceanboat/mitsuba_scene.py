@@ -20,7 +20,7 @@ from types import ModuleType
 
 import numpy as np
 
-from oceanboat import sea_mesh
+from oceanboat import sea_mesh, sky_bake
 from oceanboat import sky as skymod
 from oceanboat.sampling import multijitter_counts
 from oceanboat.scene import Scene
@@ -52,6 +52,9 @@ class Lighting:
         RGB ambient radiance I_a of the Whitted model (kW m⁻² sr⁻¹).
     sun_transmittance
         Fraction of the sun's clear-sky beam that passes the fog layer (1 without fog).
+    horizon_band
+        The sky's horizon band (:func:`oceanboat.sky.band_directions`, R×B×3,
+        kW m⁻² sr⁻¹), which the ``sky_map`` emitter shows next to the map.
     """
 
     sun_direction: np.ndarray
@@ -62,6 +65,7 @@ class Lighting:
     deep_water: np.ndarray
     ambient: np.ndarray
     sun_transmittance: float = 1.0
+    horizon_band: np.ndarray | None = None
 
     @property
     def sun_visible(self) -> bool:
@@ -76,20 +80,13 @@ from oceanboat.scene_boat import (  # noqa: E402, F401
     boat_draft,
     boat_export_meshes,
     boat_parts,
+    mesh_model,
 )
 from oceanboat.scene_boat import boom_angle as _boom_angle  # noqa: E402
 from oceanboat.sun import scene_sun_position as sun_position  # noqa: E402
 
-
-def _to_sunsky_frame(d: np.ndarray) -> np.ndarray:
-    """World directions (…, 3) in the frame of Mitsuba's ``sunsky``.
-
-    Its axes are measured to be +X south, +Y west, +Z up (its docs say X
-    north): a mirrored compass. The sky's radiance depends only on angles to
-    the zenith and to the sun, so mapping both the sun and the view directions
-    with this mirror gives the right sky.
-    """
-    return np.stack([-d[..., 0], -d[..., 2], d[..., 1]], axis=-1)
+#: World directions in sunsky's frame (:func:`oceanboat.sky_bake.to_sunsky_frame`).
+_to_sunsky_frame = sky_bake.to_sunsky_frame
 
 
 def sky_turbidity(scene: Scene) -> float:
@@ -128,25 +125,16 @@ def sunsky_scale(mi: ModuleType, sun_only, sun_direction: np.ndarray,
     return float(luminance @ sun_rgb_radiance) / own_sun if own_sun > 0.0 else 0.0
 
 
-def _sunsky_radiance(scene: Scene, directions: np.ndarray, sun_direction: np.ndarray,
+def _sunsky_radiance(scene: Scene, sun_direction: np.ndarray,
                      sun_rgb_radiance: np.ndarray, mi: ModuleType) -> np.ndarray:
-    """Mitsuba's Hosek–Wilkie sky (without its sun disc) at ``directions``.
+    """Mitsuba's Hosek–Wilkie sky (without its sun disc) at :func:`oceanboat.sky.sky_directions`, (N, 3).
 
-    sunsky has its own radiometric units; its sky is scaled by the ratio of
-    oceanboat's sun radiance to sunsky's own sun radiance (luminance), so the
-    sky keeps its physical brightness relative to the sun. The sun must be
-    above the horizon (sunsky fails to load below it, mitsuba3 issue 1777):
-    :func:`lighting` passes the twilight model's base elevation then.
+    Scaled to oceanboat's sun (:meth:`oceanboat.sky_bake.SunskyBaker.radiance`).
+    The sun must be above the horizon (sunsky fails to load below it, mitsuba3
+    issue 1777): :func:`lighting` passes the twilight model's base elevation then.
     """
-    sky_only, sun_only = _sunsky_emitters(mi, sun_direction, sky_turbidity(scene))
-    scale = sunsky_scale(mi, sun_only, sun_direction, sun_rgb_radiance)
-    # Below the horizon Hosek-Wilkie is black; the band the map keeps above the
-    # deep water must show the horizon's colour, as the gradient sky does.
-    above = directions.copy()
-    above[..., 1] = np.maximum(above[..., 1], 1e-3)
-    above /= np.linalg.norm(above, axis=-1, keepdims=True)
-    # Its spectral-to-RGB step can leave a channel slightly negative near the horizon.
-    return np.maximum(sunsky_eval(mi, sky_only, above) * scale, 0.0)
+    baker = sky_bake.sunsky_baker(mi, *skymod.ENVMAP_SIZE)
+    return baker.radiance(sun_direction, sky_turbidity(scene), sun_rgb_radiance)
 
 
 def _raised_sun(direction: np.ndarray, elevation_deg: float) -> np.ndarray:
@@ -158,9 +146,28 @@ def _raised_sun(direction: np.ndarray, elevation_deg: float) -> np.ndarray:
     return horizontal * math.cos(h) + np.array([0.0, math.sin(h), 0.0])
 
 
-def _sky_map(scene: Scene, mi: ModuleType | None, directions: np.ndarray,
-             direction: np.ndarray, elevation: float, radius: float):
-    """The sky's radiance map and its irradiance on y = 0, before any fog."""
+def _by_rows(sky: np.ndarray, rows: tuple, fn) -> np.ndarray:
+    """``fn(part, per_row)`` on the map's and the band's parts of a sky at :func:`oceanboat.sky.sky_directions`.
+
+    ``rows``: a value per row of each part, shaped (rows, 1) (:func:`oceanboat.sky.sky_row_up`):
+    a function of elevation is then evaluated once per row, not per direction.
+    """
+    width, height = skymod.ENVMAP_SIZE
+    out = np.empty_like(sky, dtype=np.float32)
+    for part, row, target in zip(skymod.split_sky(sky, width, height), rows,
+                                 skymod.split_sky(out, width, height), strict=True):
+        target[...] = fn(part, row)
+    return out
+
+
+def _upper_irradiance(radiance: np.ndarray) -> np.ndarray:
+    """Irradiance on y = 0 of a sky at :func:`oceanboat.sky.sky_directions` (RGB, kW m⁻²)."""
+    return skymod.sky_irradiance(radiance, *skymod.ENVMAP_SIZE)
+
+
+def _sky_map(scene: Scene, mi: ModuleType | None, direction: np.ndarray, elevation: float,
+             radius: float):
+    """The sky at :func:`oceanboat.sky.sky_directions` ((N, 3)) and its irradiance on y = 0, before any fog."""
     from oceanboat import twilight
     from oceanboat.sun import sun_rgb_irradiance
 
@@ -168,20 +175,19 @@ def _sky_map(scene: Scene, mi: ModuleType | None, directions: np.ndarray,
     if sky.model == "sunsky" and mi is not None:
         base = twilight.TWILIGHT_BASE_ELEVATION_DEG
         if elevation >= base:
-            radiance = _sunsky_radiance(scene, directions, direction, sun_radiance(
+            radiance = _sunsky_radiance(scene, direction, sun_radiance(
                 sun_rgb_irradiance(elevation, scene.sun.intensity), radius), mi)
         else:
             # Twilight: sunsky with the sun raised to the base elevation (at its
             # azimuth), darkened and turned blue by the USNO curve (oceanboat.twilight).
             raised = _raised_sun(direction, base)
-            radiance = _sunsky_radiance(scene, directions, raised, sun_radiance(
+            radiance = _sunsky_radiance(scene, raised, sun_radiance(
                 sun_rgb_irradiance(base, scene.sun.intensity), radius), mi)
-            irradiance = skymod.hemisphere_irradiance(directions, np.where(
-                directions[..., 1:2] >= 0.0, radiance, 0.0))
-            radiance = twilight.twilight_sky(radiance, irradiance, elevation, directions[..., 1])
-        irradiance = skymod.hemisphere_irradiance(directions, np.where(
-            directions[..., 1:2] >= 0.0, radiance, 0.0))
-        return radiance, irradiance
+            base_irradiance = _upper_irradiance(radiance)
+            radiance = _by_rows(radiance, skymod.sky_row_up(*skymod.ENVMAP_SIZE),
+                                lambda part, up: twilight.twilight_sky(part, base_irradiance,
+                                                                       elevation, up))
+        return radiance, _upper_irradiance(radiance)
     return skymod.gradient_sky_light(
         tuple(c * sky.brightness for c in sky.color),
         tuple(c * sky.brightness for c in sky.horizon_color), sky.gradient)
@@ -207,26 +213,29 @@ def lighting(scene: Scene, mi: ModuleType | None = None) -> Lighting:
     irradiance = np.asarray(sun_rgb_irradiance(elevation, scene.sun.intensity), dtype=float)
 
     width, height = skymod.ENVMAP_SIZE
-    directions = skymod.envmap_directions(width, height)
-    sky_radiance, sky_irradiance = _sky_map(scene, mi, directions, direction, elevation, radius)
+    sky_radiance, sky_irradiance = _sky_map(scene, mi, direction, elevation, radius)
     excess = air.fog_excess_extinction(scene.atmosphere.visibility)
     t_sun = 1.0
     if excess > 0.0:
-        elevations = np.degrees(np.arcsin(np.clip(directions[..., 1], -1.0, 1.0)))
-        sky_radiance, t_sun, _ = air.fog_sky(sky_radiance, elevations, irradiance, elevation,
-                                             sky_irradiance, excess,
-                                             scene.atmosphere.layer_height)
+        def fogged(part, elevations):
+            return air.fog_sky(part, elevations, irradiance, elevation, sky_irradiance, excess,
+                               scene.atmosphere.layer_height)
+
+        sky_radiance = _by_rows(sky_radiance, skymod.sky_row_elevations_deg(width, height),
+                                lambda part, elevations: fogged(part, elevations)[0])
+        t_sun = fogged(sky_radiance[:1], np.zeros(1))[1]
         irradiance = irradiance * t_sun
-        sky_irradiance = skymod.hemisphere_irradiance(directions, np.where(
-            directions[..., 1:2] >= 0.0, sky_radiance, 0.0))
+        sky_irradiance = _upper_irradiance(sky_radiance)
     sun_on_ground = irradiance * max(direction[1], 0.0)
     deep_water = np.asarray(scene.water.color) * (sun_on_ground + sky_irradiance) / math.pi
     deep_below = (skymod.DEEP_WATER_BELOW_SPECTRAL if scene.water.model == "spectral"
                   else skymod.DEEP_WATER_BELOW)
-    environment = skymod.bake_environment(sky_radiance, directions, deep_water, deep_below)
+    environment = skymod.bake_environment(sky_radiance, skymod.envmap_directions(width, height),
+                                          deep_water, deep_below)
+    band = skymod.split_sky(sky_radiance, width, height)[1]
     ambient = scene.sky.ambient * sky_irradiance / math.pi
     return Lighting(direction, elevation, irradiance, radius, environment, deep_water, ambient,
-                    t_sun)
+                    t_sun, band)
 
 
 #: Least sine of the angle between the view direction and ``camera.up`` that keeps ``up``.
@@ -305,12 +314,15 @@ def _spectral_sea(scene: Scene):
     from oceanboat.sea import surface
 
     ocean = surface.ocean_for(scene)
-    frame = surface.sea_frame(ocean, scene.camera.position, scene.water.time)
+    frame = surface.sea_frame(ocean, scene.camera.position, scene.water.time,
+                              scene.water.foam_persistence if scene.water.foam else 0.0)
     if scene.water.wake:
         from oceanboat.sea.wake import track_for, with_wake
 
         frame = with_wake(frame, scene.water.time, track_for(scene), foam=scene.water.foam)
-    return ocean, frame
+    from oceanboat.sea.waterline import dry_cockpits
+
+    return ocean, dry_cockpits(frame, scene)  # no sea in an open cockpit well
 
 
 def spectral_water_bsdf(mi: ModuleType, scene: Scene, ocean, frame) -> dict:
@@ -346,8 +358,9 @@ def _update_spectral_water(params, old: Scene, new: Scene, mi: ModuleType) -> No
     """Rewrite the spectral sea's mesh and textures in place for ``new``."""
     from oceanboat.sea import surface
 
-    def watched(s):
-        return ((s.water, s.wind, s.camera.position, s.camera.fov, s.sun.rotation))
+    def watched(s):  # the boats' place and pose shape the sea too: the wake, the dry cockpit wells
+        return ((s.water, s.wind, s.camera.position, s.camera.fov, s.sun.rotation, s.boat, s.fleet)
+                + ((s.animation,) if s.water.wake else ()))
     if watched(old) == watched(new):
         return
     if surface.grid_for(old.camera.position[1]) is not surface.grid_for(new.camera.position[1]):
@@ -428,6 +441,25 @@ def _visible_sun_radiance(light: Lighting) -> np.ndarray:
     return sun_radiance(light.sun_irradiance, light.sun_angular_radius)
 
 
+def boat_attitude(scene: Scene) -> dict:
+    """Heel, pitch and heave of the boat on the spectral sea (:mod:`oceanboat.pose`); {} on the noise water."""
+    if scene.water.model != "spectral":
+        return {}
+    from oceanboat.pose import boat_pose
+
+    pose = boat_pose(scene)
+    return {"heel_deg": pose.total_heel, "pitch_deg": pose.pitch, "heave": pose.position[1]}
+
+
+def boat_placement(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+    """(R, t) of the boat frame in the world frame for the scene's boat (:func:`oceanboat.boat.placement`)."""
+    from oceanboat.boat import placement
+
+    b = scene.boat
+    return placement(tuple(b.position), b.heading, boat_draft(scene), scene.sun.rotation,
+                     **boat_attitude(scene))
+
+
 def boat_meshes(scene: Scene):
     """The boat's trimesh meshes in the world frame, posed by the scene.
 
@@ -436,12 +468,7 @@ def boat_meshes(scene: Scene):
     :class:`oceanboat.sloop.SloopMeshes` for the sloop.
     """
     b = scene.boat
-    attitude = {}
-    if scene.water.model == "spectral":  # the boat rides the waves and heels (oceanboat.pose)
-        from oceanboat.pose import boat_pose
-
-        pose = boat_pose(scene)
-        attitude = {"heel_deg": pose.total_heel, "pitch_deg": pose.pitch, "heave": pose.position[1]}
+    attitude = boat_attitude(scene)
     if b.model == "sloop":
         from oceanboat.sloop import sloop_meshes
 
@@ -457,12 +484,34 @@ def boat_meshes(scene: Scene):
 
 def boat_shapes(scene: Scene) -> dict:
     """The meshes of the boat's render shapes by name (:func:`boat_parts`), world frame."""
+    if scene.boat.model == "mesh":
+        from oceanboat.hull import make_mesh
+
+        rot, shift = boat_placement(scene)
+        return {name: make_mesh(part.mesh.vertices @ rot.T + shift, part.mesh.faces,
+                                part.mesh.vertex_normals @ rot.T, part.mesh.visual.uv,
+                                {"name": name, "model": "mesh", "frame": "world"})
+                for name, part in mesh_model(scene).parts.items()}
     meshes = boat_meshes(scene)
     if scene.boat.model == "sloop":
         from oceanboat.sloop import render_shapes
 
         return render_shapes(meshes)
     return meshes.as_dict()
+
+
+def boat_frame_shapes(scene: Scene) -> dict:
+    """The boat's render shapes by name in the boat frame (keel at y = 0), as a fleet's shapegroups hold them."""
+    b = scene.boat
+    if b.model == "mesh":
+        return {name: part.mesh for name, part in mesh_model(scene).parts.items()}
+    if b.model == "sloop":
+        from oceanboat.sloop import build_sloop, render_shapes
+
+        return render_shapes(build_sloop(b.sloop, _boom_angle(scene)))
+    from oceanboat.boat import build_boat
+
+    return build_boat(boat_dimensions(scene).check(), _boom_angle(scene)).as_dict()
 
 
 def boat_bsdfs(scene: Scene, *, stock_only: bool = False) -> dict[str, dict]:
@@ -474,6 +523,12 @@ def boat_bsdfs(scene: Scene, *, stock_only: bool = False) -> dict[str, dict]:
     from oceanboat.materials import material_bsdf_dict, stock_bsdf_dict
 
     b = scene.boat
+    if b.model == "mesh":
+        from oceanboat.materials import mesh_bsdf_dict
+
+        physical = stock_only or scene.render.integrator == "path"
+        return {name: mesh_bsdf_dict(part, physical=physical)
+                for name, part in mesh_model(scene).parts.items()}
     if b.model == "sloop":
         from oceanboat.materials import sloop_bsdf_dicts
 
@@ -505,10 +560,45 @@ def mesh_buffers(mesh) -> dict[str, np.ndarray]:
     }
 
 
-def to_mi_mesh(mi: ModuleType, name: str, mesh, bsdf: dict):
-    """A ``mi.Mesh`` named ``name`` with the geometry of a trimesh mesh and a BSDF."""
+def boat_attenuations(scene: Scene) -> dict[str, float]:
+    """Beer–Lambert absorption (1/m) of each boat part with one > 0: the seed boat's materials'
+    ``attenuation`` (the sloop's and an imported boat's finishes are opaque or thin: none)."""
+    b = scene.boat
+    if b.model != "seed":
+        return {}
+    values = {"hull": b.material.attenuation, "mast": b.mast_material.attenuation,
+              "sail": b.sail_material.attenuation}
+    return {part: float(a) for part, a in values.items() if a > 0.0}
+
+
+def absorbing_medium(attenuation: float) -> dict:
+    """A purely absorbing ``homogeneous`` medium (σ_t = ``attenuation`` 1/m, albedo 0)."""
+    return {"type": "homogeneous", "sigma_t": float(attenuation), "albedo": 0.0,
+            "sample_emitters": False}
+
+
+def path_media(scene: Scene) -> dict[str, float]:
+    """The boat parts that get an absorbing interior medium: those of :func:`boat_attenuations`
+    under ``render.integrator = "path"`` (``whitted`` reads the BSDF's ``attenuation``)."""
+    return boat_attenuations(scene) if scene.render.integrator == "path" else {}
+
+
+def has_absorbing_media(scene: Scene) -> bool:
+    """Whether the boat or a fleet entry gets an absorbing medium (:func:`path_media`)."""
+    from oceanboat.scene_boat import fleet_scenes
+
+    return bool(path_media(scene)) or any(path_media(sub) for sub in fleet_scenes(scene))
+
+
+def to_mi_mesh(mi: ModuleType, name: str, mesh, bsdf: dict, attenuation: float = 0.0):
+    """A ``mi.Mesh`` named ``name`` with the geometry of a trimesh mesh and a BSDF.
+
+    ``attenuation`` > 0: the mesh encloses an absorbing medium (:func:`absorbing_medium`).
+    """
     props = mi.Properties()
     props["bsdf"] = mi.load_dict(bsdf)
+    if attenuation > 0.0:
+        props["interior"] = mi.load_dict(absorbing_medium(attenuation))
     result = mi.Mesh(name, len(mesh.vertices), len(mesh.faces), props=props,
                      has_vertex_normals=True, has_vertex_texcoords=True)
     params = mi.traverse(result)
@@ -532,7 +622,10 @@ def integrator_dict(scene: Scene, light: Lighting) -> dict:
     extinction = air_extinction(scene)
     if r.integrator == "path":
         if extinction > 0.0:
-            return {"type": "hazy_path", "max_depth": r.max_depth, "extinction": extinction}
+            return {"type": "hazy_path", "max_depth": r.max_depth, "extinction": extinction,
+                    "absorbing": has_absorbing_media(scene)}
+        if has_absorbing_media(scene):  # absorbing interiors: stock path ignores media
+            return {"type": "volpath", "max_depth": r.max_depth}
         return {"type": "path", "max_depth": r.max_depth}
     result = {"type": "whitted", "max_depth": r.max_depth, "consistent": r.consistent,
               "aovs": r.aovs, "ambient": light.ambient.tolist()}
@@ -566,7 +659,7 @@ def to_mitsuba_dict(scene: Scene, mi: ModuleType, light: Lighting | None = None)
         "type": "scene",
         "integrator": integrator_dict(scene, light),
         "sensor": sensor_dict(mi, scene),
-        "sky": {"type": "envmap", "bitmap": mi.Bitmap(light.environment)},
+        "sky": sky_dict(mi, light),
         "water": water_mesh(mi, scene),
     }
     # The sun is always there, black below the horizon, so that an animation can
@@ -576,9 +669,114 @@ def to_mitsuba_dict(scene: Scene, mi: ModuleType, light: Lighting | None = None)
                          "type": "rgb", "value": _visible_sun_radiance(light).tolist()}}}
     shapes = boat_shapes(scene)
     bsdfs = boat_bsdfs(scene)
+    media = path_media(scene)
     for part in boat_parts(scene):
-        result[f"boat_{part}"] = to_mi_mesh(mi, f"boat_{part}", shapes[part], bsdfs[part])
+        result[f"boat_{part}"] = to_mi_mesh(mi, f"boat_{part}", shapes[part], bsdfs[part],
+                                            media.get(part, 0.0))
+    result.update(fleet_dict(mi, scene))
     return result
+
+
+# -- the fleet: a shapegroup per distinct boat, an instance per entry ---------------------------
+
+#: Keys of a fleet entry that move or float it but leave its shapes and BSDFs as they are.
+_POSE_KEYS = ("position", "heading", "draft", "mass", "gm", "heel_cap", "propulsion", "motor_speed")
+
+
+def fleet_groups(scene: Scene) -> list[tuple[Scene, list[int]]]:
+    """The fleet's entries that share one shapegroup: (the first one's scene, their indices).
+
+    Entries share when their model, sizes, colours and materials and their boom angle
+    agree (:data:`_POSE_KEYS` aside): 20 identical boats are one mesh set, instanced 20 times.
+    """
+    return [(sub, members) for _, sub, members in _fleet_keys(scene)]
+
+
+def _fleet_keys(scene: Scene) -> list[tuple]:
+    import dataclasses
+
+    from oceanboat.scene_boat import fleet_scenes
+
+    groups: dict = {}
+    for index, sub in enumerate(fleet_scenes(scene)):
+        neutral = dataclasses.replace(sub.boat, **{k: getattr(Scene().boat, k) for k in _POSE_KEYS})
+        key = (neutral, round(_boom_angle(sub), 9))
+        groups.setdefault(key, (key, sub, []))[2].append(index)
+    return list(groups.values())
+
+
+def fleet_instance_id(index: int) -> int:
+    """The instance id (``boat_id.Y``) of fleet entry ``index``: 2, 3, … (1 is the ``boat`` group)."""
+    return index + 2
+
+
+def _instance_transform(mi: ModuleType, sub: Scene):
+    rot, shift = boat_placement(sub)
+    matrix = np.eye(4)
+    matrix[:3, :3], matrix[:3, 3] = rot, shift
+    return mi.ScalarTransform4f(mi.ScalarMatrix4f(matrix.tolist()))
+
+
+def fleet_dict(mi: ModuleType, scene: Scene) -> dict:
+    """Scene-dict entries of the fleet: ``fleet_group{k}`` shapegroups, ``boat{id}`` instances."""
+    from oceanboat.scene_boat import fleet_scenes
+
+    subs = fleet_scenes(scene)
+    result: dict = {}
+    for k, (sub, members) in enumerate(fleet_groups(scene)):
+        shapes, bsdfs, media = boat_frame_shapes(sub), boat_bsdfs(sub), path_media(sub)
+        result[f"fleet_group{k}"] = {"type": "shapegroup", **{
+            part: to_mi_mesh(mi, f"fleet{k}_{part}", shapes[part], bsdfs[part], media.get(part, 0.0))
+            for part in boat_parts(sub)}}
+        for index in members:
+            result[f"boat{fleet_instance_id(index)}"] = {
+                "type": "instance", "shapegroup": {"type": "ref", "id": f"fleet_group{k}"},
+                "to_world": _instance_transform(mi, subs[index])}
+    return result
+
+
+def settle_fleet(params, scene: Scene) -> None:
+    """Write each loaded fleet instance's ``to_world`` back once (a copy of itself).
+
+    Mitsuba keeps a loaded instance's transform slightly differently from one written
+    in place (the last bits of a few shading results differ): settled, a scene renders
+    bit for bit the same whether it was loaded or reached by :func:`update_parameters`.
+    """
+    if not scene.fleet:
+        return
+    for index in range(len(scene.fleet)):
+        key = f"boat{fleet_instance_id(index)}.to_world"
+        value = params[key]
+        params[key] = type(value)(value.matrix)
+    params.update()
+
+
+def _update_fleet(params, old: Scene, new: Scene, mi: ModuleType) -> None:
+    """Move the fleet's instances to ``new``'s poses (its shapegroups must stay as they are)."""
+    from oceanboat.scene_boat import fleet_scenes
+
+    before, after = _fleet_keys(old), _fleet_keys(new)
+    if [members for *_, members in before] != [members for *_, members in after]:
+        raise NotInPlace("fleet", ("fleet",))
+    # The same entries share each shapegroup: a group whose boat changed (its boom angle
+    # with the heading, its colours) gets its meshes and BSDF values written in place.
+    for k, ((key_a, sub_a, _), (key_b, sub_b, _)) in enumerate(zip(before, after, strict=True)):
+        if key_a == key_b:
+            continue
+        if boat_parts(sub_a) != boat_parts(sub_b):
+            raise NotInPlace("fleet", ("fleet",))
+        if key_a[1] != key_b[1] or sub_a.boat.model != sub_b.boat.model:
+            _update_group_meshes(params, f"fleet_group{k}", boat_frame_shapes(sub_b), boat_parts(sub_b), mi)
+        _update_boat_bsdfs(params, boat_bsdfs(sub_a), boat_bsdfs(sub_b), prefix=f"fleet_group{k}.")
+    for index, sub in enumerate(fleet_scenes(new)):
+        params[f"boat{fleet_instance_id(index)}.to_world"] = _instance_transform(mi, sub)
+
+
+def sky_dict(mi: ModuleType, light: Lighting) -> dict:
+    """The ``sky`` entry: the baked map and its horizon band (``plugins/sky_map.py``)."""
+    return {"type": "sky_map", "bitmap": mi.Bitmap(light.environment),
+            "band": mi.Bitmap(np.array(light.horizon_band, dtype=np.float32)),  # a writable copy
+            "band_top": skymod.band_top_sine(light.environment.shape[0])}
 
 
 def update_parameters(params, old: Scene, new: Scene, mi: ModuleType,
@@ -591,7 +789,8 @@ def update_parameters(params, old: Scene, new: Scene, mi: ModuleType,
     of ``old``; the lighting of ``new`` is returned (recomputed only when the
     sun, the sky or the water's colour changed).
     """
-    relit = (new.sun, new.sky, new.water.color) != (old.sun, old.sky, old.water.color)
+    relit = (new.sun, new.sky, new.water.color, new.atmosphere) != (old.sun, old.sky, old.water.color,
+                                                                    old.atmosphere)
     if relit:
         light = lighting(new, mi)
     spectral = new.water.model == "spectral"
@@ -604,10 +803,11 @@ def update_parameters(params, old: Scene, new: Scene, mi: ModuleType,
     if relit or new.camera.position != old.camera.position:
         params["sun.to_world"] = sun_transform(mi, new, light)
     if relit:
-        params["sun.emitter.radiance.value"] = mi.Color3f(_visible_sun_radiance(light).tolist())
-        params["sky.data"] = mi.TensorXf(_envmap_data(light.environment, params["sky.data"].shape))
-        if "integrator.ambient.value" in params:
-            params["integrator.ambient.value"] = mi.Color3f(light.ambient.tolist())
+        write_sky(params, mi, light)
+    if air_extinction(new) != air_extinction(old):  # the visibility: the integrator's aerial perspective
+        if "integrator.extinction" not in params:
+            raise NotInPlace("atmosphere.visibility", ("atmosphere.visibility",))
+        params["integrator.extinction"] = float(air_extinction(new))
     # On the spectral sea the pose also follows the waves, the wind and the camera (Earth's drop).
     def posed(s):  # sun.rotation turns the compass, so the heading's world direction
         return ((s.boat, s.wind.direction, s.animation, s.sun.rotation) + (
@@ -621,12 +821,23 @@ def update_parameters(params, old: Scene, new: Scene, mi: ModuleType,
             params[f"boat_{part}.vertex_normals"] = mi.Float(buffers["vertex_normals"])
     if new.boat != old.boat:
         _update_boat_bsdfs(params, boat_bsdfs(old), boat_bsdfs(new))
+    if new.fleet != old.fleet or (new.fleet and posed(new) != posed(old)):
+        _update_fleet(params, old, new, mi)
     if spectral:
         _update_spectral_water(params, old, new, mi)
     else:
         _update_water(params, water_bsdf(old), water_bsdf(new), mi)
     params.update()
     return light
+
+
+def write_sky(params, mi: ModuleType, light: Lighting) -> None:
+    """Write ``light``'s sky and sun radiance into a loaded scene's ``params`` (call ``params.update()`` after)."""
+    params["sun.emitter.radiance.value"] = mi.Color3f(_visible_sun_radiance(light).tolist())
+    params["sky.data"] = mi.TensorXf(_envmap_data(light.environment, params["sky.data"].shape))
+    params["sky.band"] = mi.TensorXf(_envmap_data(light.horizon_band, params["sky.band"].shape))
+    if "integrator.ambient.value" in params:
+        params["integrator.ambient.value"] = mi.Color3f(light.ambient.tolist())
 
 
 def _envmap_data(environment: np.ndarray, loaded_shape) -> np.ndarray:
@@ -659,14 +870,28 @@ def _flat(value, prefix: str = "") -> dict:
     return out
 
 
-def _update_boat_bsdfs(params, old: dict, new: dict) -> None:
-    """Write the boat BSDFs' changed values (colours) into the loaded scene."""
+def _update_group_meshes(params, group: str, shapes: dict, parts, mi: ModuleType) -> None:
+    """Write a fleet shapegroup's meshes (boat frame) in place: the same vertex and face counts only."""
+    import drjit as dr
+
+    for part in parts:
+        buffers = mesh_buffers(shapes[part])
+        for name in ("vertex_positions", "vertex_normals"):
+            key = f"{group}.{part}.{name}"
+            if key not in params or dr.width(params[key]) != len(buffers[name]) or \
+                    dr.width(params[f"{group}.{part}.faces"]) != len(buffers["faces"]):
+                raise NotInPlace("fleet", ("fleet",))
+            params[key] = mi.Float(buffers[name])
+
+
+def _update_boat_bsdfs(params, old: dict, new: dict, prefix: str = "boat_") -> None:
+    """Write the boat BSDFs' changed values (colours) into the loaded scene (``prefix``: a fleet group's)."""
     for part, bsdf in new.items():
         before = _flat(old.get(part, {}))
         for path, value in _flat(bsdf).items():
             if before.get(path) == value:
                 continue
-            key = f"boat_{part}.bsdf.{path}"
+            key = f"{prefix}{part}.bsdf.{path}"
             if key not in params:
                 raise NotInPlace(key, ("boat.hull_color", "boat.sail_color", "boat.mast_color"))
             params[key] = value

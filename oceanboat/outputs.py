@@ -7,6 +7,7 @@ half-written file and never destroys an earlier output.
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import functools
 import json
@@ -17,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from oceanboat import cleanup, film
+from oceanboat import cleanup, film, memory
 from oceanboat.errors import OceanboatError, OutputError, ParameterError
 
 #: File types :func:`save_image` writes.
@@ -32,16 +33,19 @@ def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
     """Call ``write(temporary)`` on a temporary path next to ``path``, then rename it over ``path``.
 
     The temporary file has the target's suffix (tools such as ffmpeg choose
-    the format from it) and a hidden name ``.<name>.<random><suffix>``. If
-    ``write`` raises (or the process is interrupted), the temporary file is
-    removed and ``path`` is left as it was.
+    the format from it) and a hidden name ``.<name>.<pid>.<random><suffix>``
+    holding the writer's process id. If ``write`` raises (or the process is
+    interrupted), the temporary file is removed and ``path`` is left as it
+    was; one left by a killed process (SIGKILL, a power cut) is removed by the
+    next write of the same file (:func:`remove_stale_temporaries_of`).
     """
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix,
-                                             dir=folder)
+        remove_stale_temporaries_of(path)
+        handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.",
+                                             suffix=path.suffix, dir=folder)
         os.close(handle)
         cleanup.track(temporary)  # removed even on Ctrl-C or SIGTERM (oceanboat.cleanup)
     except OSError as error:
@@ -67,6 +71,43 @@ def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
         Path(temporary).unlink(missing_ok=True)
         cleanup.untrack(temporary)
         raise
+
+
+def remove_stale_temporaries_of(path: Path) -> list[Path]:
+    """Delete the temporaries of ``path`` that dead processes left (see :func:`atomic_write`).
+
+    A temporary is stale when the process id in its name no longer runs; one
+    of a live process (another run writing the same file) is never touched.
+    """
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    prefix = f".{path.name}."
+    removed = []
+    try:
+        entries = [entry for entry in os.scandir(folder)
+                   if entry.name.startswith(prefix) and entry.name.endswith(path.suffix)]
+    except OSError:
+        return removed
+    for entry in entries:
+        pid = entry.name[len(prefix):].split(".", 1)[0]
+        if pid.isdigit() and not _running(int(pid)) and entry.is_file(follow_symlinks=False):
+            with contextlib.suppress(OSError):
+                os.unlink(entry.path)
+                removed.append(Path(entry.path))
+    return removed
+
+
+def _running(pid: int) -> bool:
+    """True if a process ``pid`` exists (this user's or another's)."""
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
@@ -102,10 +143,22 @@ def to_srgb8(radiance: np.ndarray, exposure: float = 0.0, view: str = "standard"
     value: as exact as the 8-bit output (the table's step is far below one
     level), and fast enough for every animation frame.
     """
+    radiance = np.asarray(radiance)
+    if radiance.ndim != 3:
+        return _srgb8_of(radiance, exposure, view)
+    # In chunks of rows: the view's float temporaries stay small for any picture size.
+    pixels = np.empty((*radiance.shape[:2], 3), dtype=np.uint8)
+    for rows in memory.row_chunks(*radiance.shape[:2]):
+        pixels[rows] = _srgb8_of(radiance[rows], exposure, view)
+        memory.release_rows(radiance, rows)
+    return pixels
+
+
+def _srgb8_of(radiance: np.ndarray, exposure: float, view: str) -> np.ndarray:
     if view == "standard":
-        shown = display_rgb(np.asarray(radiance)[..., :3], exposure)
+        shown = display_rgb(radiance[..., :3], exposure)
     else:
-        shown = film.view_transform(np.asarray(radiance)[..., :3], exposure, view)
+        shown = film.view_transform(radiance[..., :3], exposure, view)
     index = np.rint(shown * np.float32(LUT_SIZE - 1)).astype(np.int32)
     return _srgb8_table()[index]
 

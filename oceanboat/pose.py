@@ -271,9 +271,19 @@ def _particulars(boat, draft: float) -> HullParticulars:
 
 def hull_particulars(scene) -> HullParticulars:
     """The :class:`HullParticulars` of the scene's boat (cached per boat)."""
+    import dataclasses
+
     from oceanboat.scene_boat import boat_draft
 
-    return _particulars(scene.boat, boat_draft(scene))
+    # Where the boat is and where it heads do not change its hull: one cache entry per hull
+    # (a fleet of identical boats), not per place.
+    from oceanboat.sloop import shape_only
+
+    b = scene.boat  # nor do its colours
+    hull = dataclasses.replace(b, position=(0.0, 0.0), heading=0.0, sloop=shape_only(b.sloop),
+                               **{name: getattr(type(b)(), name) for name in ("hull_color", "sail_color",
+                                                                              "mast_color")})
+    return _particulars(hull, boat_draft(scene))
 
 
 # ------------------------------------------------------------------ waves
@@ -430,11 +440,10 @@ def lift_slope(aspect_ratio: float) -> float:
 
 def _boat_state(scene, t: float):
     """Speed [m/s] and world (x, z) [m] of the boat at the sea's clock ``t``."""
-    from oceanboat.wind import boat_speed
+    from oceanboat.scene_boat import boat_speed
 
-    b, w, a = scene.boat, scene.wind, scene.animation
-    speed = boat_speed(b.heading, wind_speed=w.speed, wind_from_deg=w.direction, model=a.motion,
-                       polar=a.polar, boat_length=b.length)
+    b = scene.boat
+    speed = boat_speed(scene)  # boat.motor_speed under motor, else from the wind
     bow = compass_to_world(b.heading, 0.0, scene.sun.rotation)
     dt = t - scene.water.time
     return speed, (float(b.position[0] + speed * dt * bow[0]), float(b.position[1] + speed * dt * bow[2]))

@@ -4,10 +4,12 @@ A :class:`Renderer` loads the Mitsuba scene once; :meth:`Renderer.update`
 changes it in place through ``mi.traverse`` (the boat's pose, the water's time,
 the sun, the camera), so the compiled kernels are reused from frame to frame.
 
-Memory stays bounded at large sizes: an image whose samples exceed
-:data:`MAX_LANES` is rendered in bands of rows, each with all of its pixels'
-samples (a row too wide for that is rendered in passes of fewer samples).
-Measured: 4096×4096 at 16 spp (268 M samples) peaks at 2.2 GB of memory.
+Memory stays under a bound (``render.memory_limit``, :mod:`oceanboat.memory`):
+an image whose samples exceed :data:`oceanboat.memory.MAX_LANES` is rendered in
+bands of rows, each with all of its pixels' samples (a row too wide for that is
+rendered in passes of fewer samples); the bands depend on the picture's size
+alone, and the bound decides only whether the float picture is held in memory
+or memory-mapped from a temporary file, so it never changes a pixel.
 """
 
 from __future__ import annotations
@@ -21,12 +23,12 @@ from pathlib import Path
 
 import numpy as np
 
+from oceanboat import memory
 from oceanboat import mitsuba_scene as ms
+from oceanboat.mount import world_scene
+from oceanboat.progress import progress_bar
 from oceanboat.sampling import multijitter_counts
 from oceanboat.scene import Scene
-
-#: Most samples traced at once (one Dr.Jit wavefront): about 2 GB at the peak.
-MAX_LANES = 1 << 23
 
 
 @dataclass
@@ -39,7 +41,9 @@ class RenderResult:
         H×W×3 linear radiance (kW m⁻² sr⁻¹).
     layers
         AOVs by EXR channel name: ``depth.Y`` (m), ``normal.X/Y/Z`` (world
-        shading normal after bump mapping), ``boat.Y`` (1 on the boat, 0 elsewhere).
+        shading normal after bump mapping), ``boat.Y`` (1 on the boat, 0 elsewhere),
+        ``boat_id.Y`` (the instance id of the boat at the pixel centre: 1 the ``boat``
+        group, 2, 3, … the ``[[fleet]]`` entries, 0 none; unfiltered).
     scene
         The scene it shows.
     nonfinite_pixels
@@ -95,8 +99,8 @@ class RenderResult:
 
 
 def _passes(width: int, height: int, spp: int) -> list[int]:
-    """Samples per pixel of each pass, so that no pass exceeds MAX_LANES."""
-    per_pass = max(1, MAX_LANES // max(1, width * height))
+    """Samples per pixel of each pass, so that no pass exceeds memory.MAX_LANES."""
+    per_pass = max(1, memory.MAX_LANES // max(1, width * height))
     count = math.ceil(spp / per_pass)
     base, extra = divmod(spp, count)
     return [base + (1 if i < extra else 0) for i in range(count)]
@@ -106,9 +110,9 @@ def _bands(width: int, height: int, spp: int) -> list[tuple[int, int]]:
     """(first row, row count) of the bands an image is rendered in.
 
     Bands keep all of a pixel's samples in one wavefront (so the sampler's
-    stratification holds); only a row wider than MAX_LANES / spp needs passes.
+    stratification holds); only a row wider than memory.MAX_LANES / spp needs passes.
     """
-    most_rows = max(1, min(height, MAX_LANES // max(1, width * spp)))
+    most_rows = max(1, min(height, memory.MAX_LANES // max(1, width * spp)))
     rows = math.ceil(height / math.ceil(height / most_rows))  # bands of equal size
     return [(y, min(rows, height - y)) for y in range(0, height, rows)]
 
@@ -120,20 +124,26 @@ class Renderer:
     ----------
     scene
         A validated scene (:func:`oceanboat.load_scene`, :func:`oceanboat.default_scene`).
+        A camera riding the boat or a buoy (``camera.mount``) is placed for
+        ``water.time``: :attr:`scene` (and a result's scene) then holds it in the
+        world frame (:func:`oceanboat.mount.world_scene`), the picture's own camera.
     """
 
     def __init__(self, scene: Scene) -> None:
         from oceanboat.runtime import load_mitsuba
 
         _check_scene(scene)
+        scene = world_scene(scene)  # a camera riding the boat or a buoy, placed for water.time
         self.mi = load_mitsuba(scene.render.variant)
         self.scene = scene
+        self.memory = memory.check(scene.render)  # where the picture is held (oceanboat.memory)
         self._light = ms.lighting(scene, self.mi)
         # optimize=False: Mitsuba would merge boat parts that share a BSDF into one
         # shape and lose the ids that the boat mask and the animation updates use.
         self.mi_scene = self.mi.load_dict(ms.to_mitsuba_dict(scene, self.mi, self._light),
                                           optimize=False)
         self.params = self.mi.traverse(self.mi_scene)
+        ms.settle_fleet(self.params, scene)  # loaded = updated in place, bit for bit
         self._band_sensors: dict = {}  # crop sensors of the bands, by (row, rows, camera)
         # Under `path`, the AOVs come from a Whitted pass: the same geometry, and the
         # water's bumped normal (which Mitsuba's own `aov` integrator cannot see).
@@ -152,12 +162,17 @@ class Renderer:
             sensor = ms.sensor_dict(self.mi, self.scene)
             sensor["film"].update({"crop_offset_x": 0, "crop_offset_y": first_row,
                                    "crop_width": r.width, "crop_height": rows})
+            if r.width * r.height > memory.CACHED_SENSOR_PIXELS:
+                # Each band's film keeps its block after the render: cached, the bands
+                # of a huge picture would hold a second copy of it (measured +3.5 GB).
+                return self.mi.load_dict(sensor)
             self._band_sensors = {k: v for k, v in self._band_sensors.items()
                                   if k[2] == self.scene.camera}
             self._band_sensors[key] = self.mi.load_dict(sensor)
         return self._band_sensors[key]
 
-    def render(self, seed: int | None = None, spp: int | None = None) -> RenderResult:
+    def render(self, seed: int | None = None, spp: int | None = None,
+               progress: bool | None = False) -> RenderResult:
         """Render the current scene.
 
         Parameters
@@ -166,11 +181,14 @@ class Renderer:
             Sampler seed (default: ``render.seed``); the same seed gives the same image.
         spp
             Samples per pixel (default: ``render.spp``).
+        progress
+            A bar on stderr over the bands and passes (:mod:`oceanboat.progress`):
+            ``None`` on a terminal, ``False`` (the default) never.
         """
-        return self.render_rows(0, self.scene.render.height, seed=seed, spp=spp)
+        return self.render_rows(0, self.scene.render.height, seed=seed, spp=spp, progress=progress)
 
     def render_rows(self, first_row: int, rows: int, seed: int | None = None,
-                    spp: int | None = None) -> RenderResult:
+                    spp: int | None = None, progress: bool | None = False) -> RenderResult:
         """Render the rows ``first_row`` … ``first_row + rows − 1`` of the picture only.
 
         The result (``rows`` × width) is those rows of :meth:`render` when the
@@ -184,26 +202,42 @@ class Renderer:
         spp = r.spp if spp is None else check_count(spp, "spp", 1, 65536)
         first_row = check_count(first_row, "first_row", 0, r.height - 1)
         rows = check_count(rows, "rows", 1, r.height - first_row)
-        channels = self._render_channels(None, seed, spp, first_row, rows)
-        rgb = channels.pop("RGB")
-        if self._aov_integrator is not None:
-            channels = self._render_channels(self._aov_integrator, seed, spp, first_row, rows)
-            channels.pop("RGB")
+        steps = self._steps(spp, rows) * (1 + (self._aov_integrator is not None))
+        with progress_bar(steps, unit="pass", desc="oceanboat render", enabled=progress) as bar:
+            channels = self._render_channels(None, seed, spp, first_row, rows, bar.update)
+            rgb = channels.pop("RGB")
+            if self._aov_integrator is not None:
+                channels = self._render_channels(self._aov_integrator, seed, spp, first_row, rows,
+                                                 bar.update)
+                channels.pop("RGB")
         layers = {name: values for name, values in channels.items()
                   if name not in ("R", "G", "B")}
-        # A NaN or Inf would be a bug in a plugin; the picture never carries one
-        # (it is counted, for tests and for the CLI's warning, and set to black).
-        bad = ~np.isfinite(rgb).all(axis=-1)
-        rgb[bad] = 0.0
-        return RenderResult(rgb, layers, self.scene, nonfinite_pixels=int(bad.sum()))
+        if r.aovs:  # next to boat.Y: the boats' instance ids, unfiltered (pixel centres)
+            from oceanboat.annotations import boat_id_rows
+
+            layers["boat_id.Y"] = boat_id_rows(self, first_row, rows)
+        return RenderResult(rgb, layers, self.scene, nonfinite_pixels=_blacken_nonfinite(rgb))
+
+    def _pass_counts(self, spp: int, rows: int) -> list[int]:
+        """Samples per pixel of each pass of a band of ``rows`` rows."""
+        counts = _passes(self.scene.render.width, rows, spp)
+        if self.scene.render.sampler != "independent":  # multijitter would round other counts up
+            counts = [part for count in counts for part in multijitter_counts(count)]
+        return counts
+
+    def _steps(self, spp: int, n_rows: int) -> int:
+        """Mitsuba renders (bands × passes) of ``n_rows`` rows: the progress bar's length."""
+        return sum(len(self._pass_counts(spp, rows))
+                   for _, rows in _bands(self.scene.render.width, n_rows, spp))
 
     def _render_channels(self, integrator, seed: int, spp: int, first: int,
-                         n_rows: int) -> dict[str, np.ndarray]:
+                         n_rows: int, step=lambda: None) -> dict[str, np.ndarray]:
         """Every film channel (float32) of rows first … first + n_rows − 1.
 
         By name: ``RGB`` (rows × width × 3) and each AOV channel. Bands are
-        written into one array allocated up front, so a large picture takes
-        its own size once, plus one band's wavefront.
+        written into one array allocated up front (in memory, or mapped from a
+        file: :mod:`oceanboat.memory`), so a large picture takes its own size
+        once, plus one band's wavefront. ``step()`` is called after each pass.
         """
         r = self.scene.render
         if not (0 <= first and 1 <= n_rows and first + n_rows <= r.height):
@@ -214,23 +248,23 @@ class Renderer:
             first_row = first + offset
             sensor = self._sensor(first_row, rows)
             total = None
-            counts = _passes(r.width, rows, spp)
-            if r.sampler != "independent":  # multijitter would round other counts up
-                counts = [part for count in counts for part in multijitter_counts(count)]
-            for index, count in enumerate(counts):
+            for index, count in enumerate(self._pass_counts(spp, rows)):
                 # Seeds of passes are spread so no two passes share a sequence, and
                 # depend on the band's first row only (band_seed), never on who renders it.
                 pass_seed = (band_seed(seed, first_row) + 7919 * index) % (2**31)
                 image = self.mi.render(self.mi_scene, sensor=sensor, integrator=integrator,
                                        seed=pass_seed, spp=count) * count
                 total = image if total is None else total + image
+                step()
             band = np.asarray(total / spp, dtype=np.float32)
             del total, image
             if band.shape[-1] != len(names):
                 raise RuntimeError(f"film has {band.shape[-1]} channels, expected {names}")
             if data is None:
-                data = np.empty((n_rows, r.width, len(names)), dtype=np.float32)
+                data = memory.picture_array((n_rows, r.width, len(names)),
+                                            self.memory.picture_on_disk)
             data[offset:offset + rows] = band
+            memory.release_rows(data, slice(offset, offset + rows))  # a mapped picture's rows to disk
             del band
         channels = {"RGB": data[..., :3] if len(names) > 3 else data}
         channels.update({name: data[..., i] for i, name in enumerate(names) if i >= 3})
@@ -250,6 +284,7 @@ class Renderer:
         from oceanboat.scene import fixed_changes
 
         _check_scene(scene)
+        scene = world_scene(scene)
         fixed = fixed_changes(self.scene, scene)
         if fixed:
             value = scene.get(fixed[0])
@@ -275,6 +310,22 @@ class Renderer:
         self.scene = scene
 
 
+def _blacken_nonfinite(rgb: np.ndarray) -> int:
+    """Set NaN/Inf pixels of ``rgb`` (H×W×3) to black, in row chunks; return their number.
+
+    A NaN or Inf would be a bug in a plugin; the picture never carries one (it
+    is counted, for tests and for the CLI's warning).
+    """
+    count = 0
+    for rows in memory.row_chunks(*rgb.shape[:2]):
+        bad = ~np.isfinite(rgb[rows]).all(axis=-1)
+        if bad.any():
+            rgb[rows][bad] = 0.0
+            count += int(bad.sum())
+        memory.release_rows(rgb, rows)
+    return count
+
+
 def band_seed(seed: int, first_row: int) -> int:
     """The sampler seed of the band starting at ``first_row``: ``seed`` for the first band.
 
@@ -292,7 +343,7 @@ def band_seed(seed: int, first_row: int) -> int:
 def picture_bands(scene: Scene, spp: int | None = None) -> list[tuple[int, int]]:
     """(first row, row count) of the bands the picture of ``scene`` is rendered in.
 
-    Fixed by the width, height and samples per pixel alone (:data:`MAX_LANES`):
+    Fixed by the width, height and samples per pixel alone (:data:`oceanboat.memory.MAX_LANES`):
     one process and any number of Dask workers render the same bands with
     the same seeds, so the picture is the same.
     """
@@ -306,8 +357,9 @@ def _check_scene(scene) -> None:
                         f"oceanboat.default_scene), not {type(scene).__name__}")
 
 
-def render(scene: Scene, seed: int | None = None) -> RenderResult:
-    """Render ``scene`` once (see :class:`Renderer` for many renders of one scene)."""
+def render(scene: Scene, seed: int | None = None, progress: bool | None = False) -> RenderResult:
+    """Render ``scene`` once (see :class:`Renderer` for many renders of one scene, and
+    :meth:`Renderer.render` for ``progress``)."""
     _check_scene(scene)
-    return Renderer(scene).render(seed=seed)
+    return Renderer(scene).render(seed=seed, progress=progress)
 

@@ -82,19 +82,23 @@ def _perpendicular_frame(axis: np.ndarray, hint: np.ndarray) -> tuple[np.ndarray
 
 
 def tube(p0, p1, radius: float, radius2: float | None = None, *, sides: int = 12,
-         hint=(1.0, 0.0, 0.0)) -> tuple[np.ndarray, ...]:
+         hint=(1.0, 0.0, 0.0), segments: int = 1) -> tuple[np.ndarray, ...]:
     """A closed straight tube of elliptic section from ``p0`` to ``p1`` [m].
 
     ``radius`` is the semi-axis along ``hint`` (projected perpendicular to the
-    axis), ``radius2`` (default ``radius``) the other. Returns (verts, faces, uv)
-    as :func:`loft`.
+    axis), ``radius2`` (default ``radius``) the other. ``segments`` rings-to-ring
+    pieces along the axis: the same shape, but a long slanted wire cut into short
+    pieces has small bounding boxes, which the ray tracer's BVH needs (one piece
+    spanning a stay's whole length boxes metres of empty air). Returns (verts,
+    faces, uv) as :func:`loft`.
     """
     p0, p1 = np.asarray(p0, dtype=float), np.asarray(p1, dtype=float)
     e1, e2 = _perpendicular_frame(p1 - p0, np.asarray(hint, dtype=float))
     r2 = radius if radius2 is None else radius2
     phi = 2.0 * math.pi * np.arange(sides) / sides
     ring = radius * np.cos(phi)[:, None] * e1 + r2 * np.sin(phi)[:, None] * e2
-    return loft(np.stack([p0 + ring, p1 + ring]))
+    t = np.linspace(0.0, 1.0, int(segments) + 1)
+    return loft(p0 + t[:, None, None] * (p1 - p0) + ring[None])
 
 
 def merge(pieces) -> tuple[np.ndarray, ...]:

@@ -29,6 +29,7 @@ from typing import Any
 
 import tomli_w
 
+from oceanboat import memory
 from oceanboat.errors import NO_VALUE, ParameterError, SceneFileError
 from oceanboat.params import Param, check_value, param, plain_value, to_toml_value
 
@@ -80,11 +81,19 @@ class RenderSettings:
                            "or stock Mitsuba microfacet BSDFs with the same lobe weights "
                            "(path only; the reference of compare and export)",
                            choices=("phong", "microfacet"), updatable=False)
+    memory_limit: float = param(0.0, "float", "memory a render may take (the float picture goes "
+                                "to a memory-mapped temporary file beyond it; never changes a "
+                                "pixel); 0: half of the machine's memory", unit="GB",
+                                low=0.0, high=1e6, updatable=False)
 
 
 @dataclass(frozen=True)
 class Camera:
-    """[camera]: a pinhole camera in the world frame (+x north, +y up, +z east)."""
+    """[camera]: a pinhole camera in the world frame (+x north, +y up, +z east).
+
+    With ``mount = "boat"`` or ``"buoy"`` it rides the sea (:mod:`oceanboat.mount`):
+    position, direction, target and up are then given in the boat's or the buoy's frame.
+    """
 
     position: tuple = param((-1.05, 2.5, 36.0), "vector", "camera position",
                             unit="m", low=-1e6, high=1e6, updatable=True)
@@ -97,6 +106,14 @@ class Camera:
     up: tuple = param((0.0, 1.0, 0.0), "vector", "up vector", low=-1e6, high=1e6, updatable=True)
     follow_boat: bool = param(False, "bool", "in animations, keep the boat at the same "
                               "place in the frame", updatable=True)
+    mount: str = param("none", "choice", "what the camera rides (oceanboat.mount): none (position, "
+                       "direction, up in the world frame), boat (in the boat's frame: +x bow, +y up, "
+                       "+z starboard, origin midships on the waterline; it follows the boat's pose) "
+                       "or buoy (a buoy at position's x, z that heaves and tilts with the sea)",
+                       choices=("none", "boat", "buoy"), updatable=True)
+    buoy_diameter: float = param(1.0, "float", "diameter of the camera's buoy (camera.mount = buoy): "
+                                 "waves shorter than it are averaged out", unit="m",
+                                 low=0.1, high=100.0, updatable=True)
 
 
 @dataclass(frozen=True)
@@ -149,7 +166,7 @@ class Atmosphere:
 
     visibility: float = param(25.0, "float", "meteorological visibility (Koschmieder: a black "
                               "object's contrast falls to 2 %); sets sky.turbidity unless "
-                              "that is given", unit="km", low=0.05, high=300.0, updatable=False)
+                              "that is given", unit="km", low=0.05, high=300.0, updatable=True)
     aerial_perspective: bool = param(True, "bool", "fade what the camera and reflections see "
                                      "into the horizon sky with distance (Koschmieder)", updatable=False)
     layer_height: float = param(1000.0, "float", "thickness of the hazy or foggy layer: the "
@@ -227,10 +244,12 @@ class Water:
                                   "(false: the original's smooth water)", updatable=False)
     time: float = param(0.0, "float", "time of the water pattern", unit="s",
                         low=0.0, high=1e7, updatable=True)
-    foam: bool = param(True, "bool", "spectral sea: whitecaps where the choppy surface folds, "
-                       "calibrated to Monahan's whitecap coverage", updatable=True)
-    foam_persistence: float = param(2.0, "float", "spectral sea: e-folding time of the whitecaps' "
-                                    "fading (0: no persistence)", unit="s", low=0.0, high=30.0, updatable=True)
+    foam: bool = param(True, "bool", "spectral sea: whitecaps where the choppy surface has been squeezed, "
+                       "one threshold fitted to Monahan's whitecap coverage at 10 m/s", updatable=True)
+    foam_persistence: float = param(2.0, "float", "spectral sea: the whitecaps' memory, the e-folding time "
+                                    "over which a water particle remembers its squeeze (Monahan's fit holds "
+                                    "at the default 2 s; 0: no whitecaps)", unit="s", low=0.0, high=30.0,
+                                    updatable=True)
     wake: bool = param(True, "bool", "spectral sea: a sailing boat's Kelvin wake, bow wave and foam trail",
                        updatable=True)
 
@@ -246,6 +265,10 @@ class Material:
     kr: float = param(0.05, "float", "mirror reflection coefficient", low=0.0, high=1.0, updatable=False)
     kt: float = param(0.0, "float", "transparency", low=0.0, high=1.0, updatable=False)
     ior: float = param(1.0, "float", "index of refraction (1: thin surface)", low=1.0, high=3.0, updatable=False)
+    attenuation: float = param(0.0, "float", "Beer–Lambert absorption inside the object "
+                               "(the original's attenuation coefficient): light refracted in keeps "
+                               "exp(−attenuation·distance); 0: none", unit="1/m", low=0.0,
+                               high=1000.0, updatable=False)
 
     def check(self, prefix: str = "material") -> None:
         """Check kd + ks + kr + kt ≤ 1 (the ranges are the table's), naming ``{prefix}.kd`` in errors."""
@@ -291,15 +314,15 @@ class Sloop:
     mass: float = param(2500.0, "float", "sloop: displacement, for its draft when "
                         "boat.draft is absent", unit="kg", low=50.0, high=1e6, updatable=False)
     hull_color: tuple = param((0.80, 0.80, 0.78), "color", "sloop: gelcoat of the topsides "
-                              "and coachroof (linear RGB)", low=0.0, high=1.0, updatable=False)
+                              "and coachroof (linear RGB)", low=0.0, high=1.0, updatable=True)
     stripe_color: tuple = param((0.015, 0.04, 0.16), "color", "sloop: boot stripe (linear RGB)",
-                                low=0.0, high=1.0, updatable=False)
+                                low=0.0, high=1.0, updatable=True)
     bottom_color: tuple = param((0.22, 0.025, 0.02), "color", "sloop: antifouling below the "
-                                "boot top, keel and rudder (linear RGB)", low=0.0, high=1.0, updatable=False)
+                                "boot top, keel and rudder (linear RGB)", low=0.0, high=1.0, updatable=True)
     deck_color: tuple = param((0.62, 0.60, 0.55), "color", "sloop: non-skid deck (linear RGB)",
-                              low=0.0, high=1.0, updatable=False)
+                              low=0.0, high=1.0, updatable=True)
     sail_color: tuple = param((0.86, 0.85, 0.80), "color", "sloop: Dacron sails, reflected "
-                              "plus transmitted (linear RGB)", low=0.0, high=1.0, updatable=False)
+                              "plus transmitted (linear RGB)", low=0.0, high=1.0, updatable=True)
 
 
 @dataclass(frozen=True)
@@ -311,8 +334,12 @@ class Boat:
     ``position``, ``heading`` and ``draft`` place either.
     """
 
-    model: str = param("sloop", "choice", "boat model: the original's box boat (seed) or a "
-                       "sloop lofted from the boat.sloop keys", choices=("seed", "sloop"), updatable=False)
+    model: str = param("sloop", "choice", "boat model: the original's box boat (seed), a "
+                       "sloop lofted from the boat.sloop keys, or your own mesh (boat.mesh)",
+                       choices=("seed", "sloop", "mesh"), updatable=False)
+    mesh: str | None = param(None, "path", "your own boat (boat.model = \"mesh\"): a glTF/GLB, "
+                             "OBJ or PLY file, +Y up and +Z forward (the bow), scaled to boat.length",
+                             optional=True, updatable=False)
     length: float = param(6.0, "float", "hull length", unit="m", low=0.5, high=200.0, updatable=False)
     width: float = param(2.0, "float", "hull width (beam)", unit="m", low=0.1, high=50.0, updatable=False)
     board_height: float = param(0.8, "float", "height of the board, keel to deck", unit="m",
@@ -328,6 +355,12 @@ class Boat:
                             unit="m", low=-1e5, high=1e5, size=2, updatable=True)
     heading: float = param(10.0, "float", "compass direction the bow points to", unit="deg",
                            low=0.0, high=360.0, updatable=True)
+    propulsion: str = param("sail", "choice", "what moves the boat: its sails (speed from the "
+                            "wind, animation.motion) or a motor (boat.motor_speed, whatever the wind)",
+                            choices=("sail", "motor"), updatable=True)
+    motor_speed: float = param(5.0, "float", "speed through the water under motor "
+                               "(boat.propulsion = \"motor\")", unit="m/s", low=0.0, high=30.0,
+                               updatable=True)
     draft: float | None = param(None, "float", "depth of the keel below the water (absent: "
                                 "from buoyancy)", unit="m", low=0.0, high=30.0, optional=True, updatable=True)
     mass: float = param(650.0, "float", "mass of the boat, for its draft", unit="kg",
@@ -387,6 +420,8 @@ class Scene:
     wind: Wind = _group(Wind)
     water: Water = _group(Water)
     boat: Boat = _group(Boat)
+    #: More boats (``[[fleet]]``): each entry a table of the ``boat`` keys, with their ranges.
+    fleet: tuple = field(default=(), metadata={"fleet": Boat})
     animation: Animation = _group(Animation)
     #: Folder that relative paths in the scene were resolved against (not a parameter).
     source_dir: str | None = field(default=None, compare=False)
@@ -400,11 +435,27 @@ class Scene:
         return apply_overrides(self, {name: value})
 
     def get(self, name: str) -> Any:
-        """The value of the parameter ``name`` (dotted path)."""
+        """The value of the parameter ``name`` (dotted path; ``fleet[0].heading`` for a fleet entry)."""
         node: Any = self
         for part in name.split("."):
-            node = getattr(node, part)
+            key, index = _indexed(part)
+            node = getattr(node, key)
+            if index is not None:
+                node = node[index]
         return node
+
+
+#: Most entries of ``[[fleet]]`` (boat 1 is the ``boat`` group; ids 2 … MAX_FLEET + 1).
+MAX_FLEET = 64
+
+
+def _indexed(part: str) -> tuple[str, int | None]:
+    """``"fleet[3]"`` → ("fleet", 3); a plain key → (key, None)."""
+    if part.endswith("]") and "[" in part:
+        key, _, index = part[:-1].partition("[")
+        if index.isdigit():
+            return key, int(index)
+    return part, None
 
 
 def _to_dict(obj: Any) -> dict:
@@ -413,6 +464,9 @@ def _to_dict(obj: Any) -> dict:
         value = getattr(obj, f.name)
         if "group" in f.metadata:
             result[f.name] = _to_dict(value)
+        elif "fleet" in f.metadata:
+            if value:
+                result[f.name] = [_to_dict(entry) for entry in value]
         elif "param" in f.metadata and value is not None:
             result[f.name] = to_toml_value(value)
     return result
@@ -435,9 +489,23 @@ def _build(cls: type, data: Any, prefix: str, base_dir: Path | None) -> Any:
             values[name] = default if sub is None else _build(
                 f.metadata["group"], {**_to_dict(default), **sub} if isinstance(sub, dict)
                 else sub, dotted, base_dir)
+        elif "fleet" in f.metadata:
+            values[name] = _build_fleet(f.metadata["fleet"], data.get(name, []), dotted, base_dir)
         elif name in data:
             values[name] = check_value(dotted, data[name], f.metadata["param"], base_dir)
     return cls(**values)
+
+
+def _build_fleet(cls: type, data: Any, name: str, base_dir: Path | None) -> tuple:
+    """``[[fleet]]``: a list of tables, each checked as the ``boat`` group (errors name ``fleet[i].key``).
+
+    An entry's absent keys take the table's defaults (not the ``boat`` group's values).
+    """
+    if isinstance(data, dict):
+        data = [data]  # --set fleet={...}: one entry
+    if not isinstance(data, list | tuple) or len(data) > MAX_FLEET:
+        raise ParameterError(name, data, "fleet_entries", most=MAX_FLEET)
+    return tuple(_build(cls, entry, f"{name}[{i}]", base_dir) for i, entry in enumerate(data))
 
 
 def _unknown_key(prefix: str, key: str, allowed: list[str]) -> ParameterError:
@@ -460,20 +528,12 @@ def _check_constraints(scene: Scene) -> None:
     materials; the noise water's octaves) is checked when that model is chosen:
     exactly what the render would refuse (``tests/test_table_walk.py``).
     """
-    b = scene.boat
-    if b.model == "seed":
-        _check_seed_boat(b)
-    if b.model == "sloop":
-        _check_sloop(b)
-    elif b.draft is None:
-        from oceanboat.boat import most_mass
-
-        most = most_mass(_seed_dimensions(b))
-        if b.mass > most:  # the hull would be swamped
-            raise ParameterError("boat.mass", b.mass, "number_range", low=0, high=f"{most:.4g}")
-    elif b.draft > b.board_height:
-        raise ParameterError("boat.draft", b.draft, "must_not_exceed",
-                             other="boat.board_height", other_value=b.board_height)
+    _check_boat(scene.boat)
+    for index, entry in enumerate(scene.fleet):
+        try:
+            _check_boat(entry)
+        except ParameterError as error:
+            raise _renamed(error, f"fleet[{index}].") from None
     cam = scene.camera
     # math.hypot scales: [1e-160, 0, 0] is a direction, only all zeros is none. A
     # view along the up vector is allowed (mitsuba_scene._look_at picks another up).
@@ -494,13 +554,6 @@ def _check_constraints(scene: Scene) -> None:
     if noise and scene.water.persistence <= 0.0:  # the octave sum needs persistence > 0
         raise ParameterError("water.persistence", scene.water.persistence, "number_above_range",
                              low=0, high=1)
-    for name in ("hull_texture", "sail_texture") if b.model == "seed" else ():
-        if getattr(b, name) is not None:
-            from oceanboat.textures import check_texture
-
-            check_texture(getattr(b, name), f"boat.{name}")
-    for name in ("material", "sail_material", "mast_material") if b.model == "seed" else ():
-        getattr(b, name).check(f"boat.{name}")
     if scene.animation.polar is not None and scene.animation.motion == "polar":
         from oceanboat.wind import load_polar
 
@@ -508,6 +561,57 @@ def _check_constraints(scene: Scene) -> None:
     if r.boat_bsdf == "microfacet" and r.integrator != "path":
         raise ParameterError("render.boat_bsdf", r.boat_bsdf, "microfacet_needs_path",
                              other="render.integrator", other_value="path")
+    memory.check(r)  # the picture fits render.memory_limit, in memory or mapped from disk
+
+
+def _check_boat(b: Boat) -> None:
+    """One boat's relations between its keys (named ``boat.…``), for the model it is."""
+    if b.model == "seed":
+        _check_seed_boat(b)
+    if b.model == "sloop":
+        _check_sloop(b)
+    elif b.model == "mesh":
+        _check_mesh_boat(b)
+    elif b.draft is None:
+        from oceanboat.boat import most_mass
+
+        most = most_mass(_seed_dimensions(b))
+        if b.mass > most:  # the hull would be swamped
+            raise ParameterError("boat.mass", b.mass, "number_range", low=0, high=f"{most:.4g}")
+    elif b.draft > b.board_height:
+        raise ParameterError("boat.draft", b.draft, "must_not_exceed",
+                             other="boat.board_height", other_value=b.board_height)
+    for name in ("hull_texture", "sail_texture") if b.model == "seed" else ():
+        if getattr(b, name) is not None:
+            from oceanboat.textures import check_texture
+
+            check_texture(getattr(b, name), f"boat.{name}")
+    for name in ("material", "sail_material", "mast_material") if b.model == "seed" else ():
+        getattr(b, name).check(f"boat.{name}")
+
+
+def _check_mesh_boat(b: Boat) -> None:
+    """``boat.mesh`` given and a readable boat; a draft below its top; a mass it floats."""
+    from oceanboat import mesh_boat
+
+    if b.mesh is None:
+        raise ParameterError("boat.mesh", NO_VALUE, "mesh_needed")
+    model = mesh_boat.check_mesh_file(b.mesh, "boat.mesh", b.length)
+    if b.draft is not None and b.draft > model.height:
+        raise ParameterError("boat.draft", b.draft, "number_range", low=0, high=f"{model.height:.4g}")
+    most = mesh_boat.most_mass(model)
+    if b.draft is None and b.mass > most:
+        raise ParameterError("boat.mass", b.mass, "number_range", low=0, high=f"{most:.4g}")
+
+
+def _renamed(error: ParameterError, prefix: str) -> ParameterError:
+    """``error`` with ``boat.`` in the names it gives replaced by ``prefix`` (a fleet entry)."""
+    def rename(text: Any) -> Any:
+        return prefix + text[len("boat."):] if isinstance(text, str) and text.startswith("boat.") else text
+
+    fields = {k: rename(v) for k, v in error.fields["reason"].fields.items()}
+    value = NO_VALUE if error.fields.get("value", NO_VALUE) is NO_VALUE and error.value is None else error.value
+    return ParameterError(rename(error.parameter), value, error.reason_key, **fields)
 
 
 def _seed_dimensions(b: Boat):
@@ -705,11 +809,19 @@ def _merge_overrides(data: dict, overrides: dict[str, Any]) -> dict:
         for depth, part in enumerate(parts):
             fields = {f.name: f for f in dataclasses.fields(cls) if f.metadata}
             prefix = ".".join(parts[:depth])
+            part, index = _indexed(part)
             if part not in fields:
                 raise _unknown_key(prefix, part, list(fields))
             f = fields[part]
             last = depth == len(parts) - 1
-            if "group" in f.metadata:
+            if "fleet" in f.metadata:
+                if index is None or last:
+                    if not last:
+                        raise _unknown_key(prefix, parts[depth], [f"{part}[0]"])
+                    node = _fleet_entry(node, part, index, value, name)
+                    continue
+                cls, node = f.metadata["fleet"], _fleet_entry(node, part, index, None, name)
+            elif "group" in f.metadata:
                 if last:
                     raise ParameterError(name, value, "table", group=name)
                 cls = f.metadata["group"]
@@ -722,6 +834,28 @@ def _merge_overrides(data: dict, overrides: dict[str, Any]) -> dict:
             else:
                 node[part] = _from_current_folder(value, f.metadata["param"])
     return merged
+
+
+def _fleet_entry(node: dict, key: str, index: int | None, value: Any, name: str) -> dict:
+    """The table ``node[key][index]`` of an override (a new last entry when ``index`` is the count).
+
+    With ``value``: the whole list (``index`` None) or the whole entry is set to it.
+    """
+    if index is None:
+        node[key] = value
+        return node
+    entries = node.setdefault(key, [])
+    if not isinstance(entries, list):
+        raise ParameterError(key, entries, "fleet_entries", most=MAX_FLEET)
+    if index > len(entries):
+        raise ParameterError(name, NO_VALUE, "fleet_index", index=index, count=len(entries))
+    if index == len(entries):
+        entries.append({})
+    if value is not None:
+        entries[index] = value
+    if not isinstance(entries[index], dict):
+        raise ParameterError(f"{key}[{index}]", entries[index], "table", group=f"{key}[{index}]")
+    return entries[index]
 
 
 def _from_current_folder(value: Any, spec: Param) -> Any:
@@ -737,7 +871,9 @@ def _from_current_folder(value: Any, spec: Param) -> Any:
 
 
 def _deep_copy(data: dict) -> dict:
-    return {k: _deep_copy(v) if isinstance(v, dict) else v for k, v in data.items()}
+    return {k: _deep_copy(v) if isinstance(v, dict) else [_deep_copy(e) if isinstance(e, dict) else e
+                                                           for e in v] if isinstance(v, list) else v
+            for k, v in data.items()}
 
 
 def apply_overrides(scene: Scene, overrides: dict[str, Any]) -> Scene:
@@ -790,13 +926,16 @@ def portable_dict(scene: Scene) -> dict:
     """
     data = scene.to_dict()
     base = Path(scene.source_dir).resolve() if scene.source_dir else None
-    for row in describe_parameters():
-        if row["kind"] != "path":
-            continue
-        group, _, name = row["name"].rpartition(".")
+    rows = [row["name"] for row in describe_parameters() if row["kind"] == "path"]
+    # A fleet entry's paths are the boat's, under fleet[i].
+    rows += [f"fleet[{i}].{n.removeprefix('boat.')}" for i in range(len(scene.fleet))
+             for n in rows if n.startswith("boat.")]
+    for dotted in rows:
+        group, _, name = dotted.rpartition(".")
         node = data
         for part in group.split(".") if group else []:
-            node = node.get(part, {})
+            key, index = _indexed(part)
+            node = node.get(key, {}) if index is None else node.get(key, [{}] * (index + 1))[index]
         if name in node:
             path = Path(node[name])
             try:
@@ -843,5 +982,14 @@ def describe_parameters() -> list[dict[str, Any]]:
 
 def fixed_changes(old: Scene, new: Scene) -> list[str]:
     """Dotted names of the parameters that differ between ``old`` and ``new`` and are not updatable in place."""
-    return [dotted for dotted, spec, _ in parameter_table()
-            if not spec.updatable and old.get(dotted) != new.get(dotted)]
+    changed = [dotted for dotted, spec, _ in parameter_table()
+               if not spec.updatable and old.get(dotted) != new.get(dotted)]
+    if len(old.fleet) != len(new.fleet):
+        return [*changed, "fleet"]
+    boat_rows = [(dotted.removeprefix("boat."), spec) for dotted, spec, _ in parameter_table()
+                 if dotted.startswith("boat.")]
+    for index, (a, b) in enumerate(zip(old.fleet, new.fleet, strict=True)):
+        pair = (Scene(boat=a), Scene(boat=b))
+        changed += [f"fleet[{index}].{name}" for name, spec in boat_rows
+                    if not spec.updatable and pair[0].get(f"boat.{name}") != pair[1].get(f"boat.{name}")]
+    return changed

@@ -35,7 +35,16 @@ def boat_parts(scene: Scene) -> tuple[str, ...]:
         from oceanboat.sloop import RENDER_SHAPES
 
         return tuple(RENDER_SHAPES)
+    if scene.boat.model == "mesh":
+        return tuple(mesh_model(scene).parts)
     return BOAT_PARTS
+
+
+def mesh_model(scene: Scene):
+    """The scene's imported boat (``boat.model = "mesh"``): a :class:`oceanboat.mesh_boat.MeshBoat`."""
+    from oceanboat.mesh_boat import check_mesh_file
+
+    return check_mesh_file(scene.boat.mesh, "boat.mesh", scene.boat.length)
 
 
 def boom_angle(scene: Scene) -> float:
@@ -60,6 +69,10 @@ def boat_draft(scene: Scene) -> float:
         from oceanboat.sloop import floating_draft
 
         return floating_draft(b.sloop, b.sloop.mass)
+    if b.model == "mesh":
+        from oceanboat.mesh_boat import mesh_draft
+
+        return mesh_draft(mesh_model(scene), b.mass)
     from oceanboat.boat import buoyancy_draft
 
     return buoyancy_draft(boat_dimensions(scene), b.mass)
@@ -76,6 +89,50 @@ def boat_export_meshes(scene: Scene):
         from oceanboat.sloop import sloop_meshes
 
         return sloop_meshes(b.sloop, draft=boat_draft(scene))
+    if b.model == "mesh":
+        from oceanboat.mesh_boat import MeshBoatMeshes
+
+        hull = mesh_model(scene).hull.copy()
+        hull.apply_translation([0.0, -boat_draft(scene), 0.0])
+        return MeshBoatMeshes(hull)
     from oceanboat.boat import boat_meshes as build
 
     return build(boat_dimensions(scene), draft=b.draft, mass_kg=b.mass)
+
+
+def boat_speed(scene: Scene) -> float:
+    """Speed [m/s] of the scene's boat: ``boat.motor_speed`` under motor, else from the wind."""
+    from oceanboat.wind import boat_speed as sailing_speed
+
+    b, w, a = scene.boat, scene.wind, scene.animation
+    if b.propulsion == "motor":
+        return float(b.motor_speed)
+    return sailing_speed(b.heading, wind_speed=w.speed, wind_from_deg=w.direction, model=a.motion,
+                         polar=a.polar, boat_length=b.length)
+
+
+def fleet_scenes(scene: Scene) -> list[Scene]:
+    """One scene per ``[[fleet]]`` entry: ``scene`` with that entry as its ``boat`` (instance ids 2, 3, …).
+
+    Every boat-level function (pose, draft, boom, meshes, BSDFs) then serves a fleet boat as it
+    serves boat 1.
+    """
+    import dataclasses
+
+    return [dataclasses.replace(scene, boat=entry, fleet=()) for entry in scene.fleet]
+
+
+def fleet_at(scene: Scene, t: float) -> tuple:
+    """The fleet ``t`` seconds on: each entry moved along its heading at its own speed."""
+    import dataclasses
+
+    from oceanboat.frame import compass_to_world
+
+    moved = []
+    for sub in fleet_scenes(scene):
+        b = sub.boat
+        bow = compass_to_world(b.heading, 0.0, scene.sun.rotation)
+        step = boat_speed(sub) * float(t)
+        moved.append(dataclasses.replace(b, position=(float(b.position[0] + step * bow[0]),
+                                                      float(b.position[1] + step * bow[2]))))
+    return tuple(moved)

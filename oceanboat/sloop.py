@@ -98,6 +98,8 @@ SPREADER_SWEEP_DEG = 18.0
 BOOM = {"height": 0.12, "length": 0.42, "vertical": 0.0070, "athwart": 0.0045}
 #: Wire radius [× L]: 4 mm on 8 m (rod and wire are 5–6 mm across).
 WIRE_RADIUS = 0.0005
+#: Longest piece of a wire, × length: the rigging's tubes are cut into pieces this short.
+WIRE_PIECE = 0.05
 #: Mainsail: head below the masthead (× L), head width (× L), roach (× foot), twist [deg].
 MAIN = {"head_drop": 0.03, "head": 0.018, "roach": 0.08, "twist_deg": 8.0}
 #: Jib: tack above the stem head (× L), head at this fraction of the forestay,
@@ -563,6 +565,11 @@ def build_boom(p, pts: RigPoints, angle_deg: float) -> trimesh.Trimesh:
     return mesh
 
 
+def _wire_pieces(p, a, b) -> int:
+    """Number of pieces a wire from ``a`` to ``b`` is cut into (:data:`WIRE_PIECE`)."""
+    return max(1, math.ceil(float(np.linalg.norm(np.subtract(b, a))) / (WIRE_PIECE * p.length)))
+
+
 def build_rigging(p, pts: RigPoints) -> trimesh.Trimesh:
     """Forestay, backstay, cap shrouds over the spreaders and lower shrouds, as thin tubes."""
     r = WIRE_RADIUS * p.length
@@ -571,7 +578,8 @@ def build_rigging(p, pts: RigPoints) -> trimesh.Trimesh:
         flip = np.array([1.0, 1.0, side])
         tip, chain = pts.spreader_tip * flip, pts.chainplate * flip
         wires += [(pts.hounds, tip), (tip, chain), (pts.spreader_root, chain)]
-    mesh = rig.mesh_from([rig.tube(a, b, r, sides=6) for a, b in wires],
+    # Pieces of at most WIRE_PIECE × L: short boxes for the BVH (benchmarks/bench_sloop.py).
+    mesh = rig.mesh_from([rig.tube(a, b, r, sides=6, segments=_wire_pieces(p, a, b)) for a, b in wires],
                          {"wire_radius_m": float(r), "wires": len(wires)})
     _check_closed(mesh, "rigging")
     return mesh
@@ -634,9 +642,25 @@ def build_jib(p, pts: RigPoints, boom_angle_deg: float) -> trimesh.Trimesh:
 # --------------------------------------------------------------------------
 # Assembly and buoyancy
 
-@functools.lru_cache(maxsize=8)
+def shape_only(p):
+    """``p`` with its colours at their defaults: the sloop's meshes and hydrostatics do not depend
+    on them, so boats that differ in colour only share one cache entry."""
+    import dataclasses
+
+    if not dataclasses.is_dataclass(p):
+        return p
+    defaults = {f.name: f.default for f in dataclasses.fields(p)
+                if f.name.endswith("_color") and f.default is not dataclasses.MISSING}
+    return dataclasses.replace(p, **defaults) if defaults else p
+
+
 def _fixed_parts(p):
-    """The parts that do not move with the boom (cached: frames pose the same boat)."""
+    """The parts that do not move with the boom (cached per shape: frames pose the same boat)."""
+    return _fixed_parts_of(shape_only(p))
+
+
+@functools.lru_cache(maxsize=8)
+def _fixed_parts_of(p):
     hull, hull_regions = build_hull(p)
     keel, keel_root = build_keel(p)
     rudder, rudder_root = build_rudder(p)
@@ -645,6 +669,15 @@ def _fixed_parts(p):
     return {"hull": hull, "keel": keel, "rudder": rudder, "coachroof": roof,
             "mast": build_mast(p, pts), "rigging": build_rigging(p, pts)}, {
         "hull": hull_regions, "coachroof": roof_regions}, keel_root + rudder_root, pts
+
+
+def _clear_fixed_parts() -> None:
+    """Forget the cached fixed parts and their crease normals (tests that build under ``STRICT``)."""
+    _fixed_parts_of.cache_clear()
+    _FIXED_CREASES.clear()
+
+
+_fixed_parts.cache_clear = _clear_fixed_parts
 
 
 def build_sloop(p, boom_angle_deg: float = 0.0) -> SloopMeshes:
@@ -685,8 +718,14 @@ def displaced_volume(p, level: float) -> float:
     return total - (embedded if level >= root_top else 0.0)
 
 
-@functools.lru_cache(maxsize=64)
 def floating_draft(p, mass_kg: float, water_density: float = SEA_WATER_DENSITY) -> float:
+    """Depth of the keel's lowest point below the water [m] when the sloop floats upright
+    (:func:`_floating_draft`, cached per shape)."""
+    return _floating_draft(shape_only(p), mass_kg, water_density)
+
+
+@functools.lru_cache(maxsize=64)
+def _floating_draft(p, mass_kg: float, water_density: float = SEA_WATER_DENSITY) -> float:
     """Depth of the keel's lowest point below the water [m] when the sloop floats upright.
 
     Archimedes by bisection (to 1e-9 m): displaced volume × ``water_density``
@@ -718,7 +757,12 @@ def floating_draft(p, mass_kg: float, water_density: float = SEA_WATER_DENSITY) 
 
 
 def most_mass(p, water_density: float = SEA_WATER_DENSITY) -> float:
-    """The largest mass [kg] the sloop floats (water at the sheer's lowest point)."""
+    """The largest mass [kg] the sloop floats (water at the sheer's lowest point; cached per shape)."""
+    return _most_mass(shape_only(p), water_density)
+
+
+@functools.lru_cache(maxsize=64)
+def _most_mass(p, water_density: float = SEA_WATER_DENSITY) -> float:
     top = float(np.min(sheer_height(p, stations(p)))) + keel_bottom_depth(p)
     return water_density * displaced_volume(p, top)
 
@@ -778,6 +822,10 @@ def crease_normals(mesh: trimesh.Trimesh, faces: np.ndarray | None = None,
                      dict(mesh.metadata))
 
 
+#: Crease-normal meshes of the boat-frame parts that do not move with the boom (a fleet's shapegroups).
+_FIXED_CREASES: dict = {}
+
+
 def render_shapes(meshes: SloopMeshes) -> dict[str, trimesh.Trimesh]:
     """The meshes of the render shapes (:data:`RENDER_SHAPES`), crease-aware normals.
 
@@ -795,6 +843,15 @@ def render_shapes(meshes: SloopMeshes) -> dict[str, trimesh.Trimesh]:
             faces = None
             if region is not None:
                 faces = np.flatnonzero(meshes.regions[part] == region)
+            if part != "boom" and mesh.metadata.get("frame") == "boat" and "sloop" in mesh.metadata:
+                # A part that does not move with the boom, in the boat frame: the same every time.
+                key = (tuple(sorted(mesh.metadata["sloop"].items())), part, region)
+                if key not in _FIXED_CREASES:
+                    while len(_FIXED_CREASES) >= 64:
+                        _FIXED_CREASES.pop(next(iter(_FIXED_CREASES)))
+                    _FIXED_CREASES[key] = crease_normals(mesh, faces)
+                parts.append(_FIXED_CREASES[key])
+                continue
             parts.append(crease_normals(mesh, faces))
         verts = np.concatenate([m.vertices for m in parts])
         offsets = np.cumsum([0] + [len(m.vertices) for m in parts[:-1]])

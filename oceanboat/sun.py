@@ -40,7 +40,6 @@ from typing import Any
 
 import numpy as np
 
-from oceanboat.errors import ParameterError
 from oceanboat.frame import compass_to_world
 from oceanboat.params import DATETIME_EXAMPLE
 
@@ -148,34 +147,39 @@ class SunPosition:
 # Validation at the boundary
 # --------------------------------------------------------------------------
 
-def _number(parameter: str, value: Any, low: float | None = None,
+def _number(argument: str, value: Any, low: float | None = None,
             high: float | None = None) -> float:
-    """``value`` as a float, or a ParameterError naming ``parameter``."""
+    """``value`` as a float, or a ValueError naming the function's ``argument``.
+
+    The sun's functions are a lower layer (SPEC §20): they state their own
+    contract; the scene's parameter table and its messages name the scene keys.
+    """
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ParameterError(parameter, value, "number")
+        raise ValueError(f"{argument} must be a number, not {value!r}")
     number = float(value)
     if low is not None and high is not None:
         if not low <= number <= high:  # also refuses NaN
-            raise ParameterError(parameter, value, "number_range", low=low, high=high)
+            raise ValueError(f"{argument} must be from {low:g} to {high:g}, not {value!r}")
     elif not math.isfinite(number):
-        raise ParameterError(parameter, value, "finite_number")
+        raise ValueError(f"{argument} must be finite, not {value!r}")
     return number
 
 
 def _aware(when: Any) -> _dt.datetime:
-    """``when`` if it is a time-zone-aware datetime, else a ParameterError."""
+    """``when`` if it is a time-zone-aware datetime, else a ValueError."""
     if not isinstance(when, _dt.datetime):
-        raise ParameterError("sun.datetime", when, "datetime", example=DATETIME_EXAMPLE)
+        raise ValueError(f"when must be a datetime with its UTC offset, e.g. {DATETIME_EXAMPLE}, "
+                         f"not {when!r}")
     if when.tzinfo is None or when.utcoffset() is None:
         # As pvlib does: a naive time could be UTC or local, a 1–14 h ambiguity.
-        raise ParameterError("sun.datetime", when.isoformat(), "datetime_naive",
-                             example=DATETIME_EXAMPLE)
+        raise ValueError(f"when = {when.isoformat()} has no UTC offset (it could be UTC or local "
+                         f"time); give one, e.g. {DATETIME_EXAMPLE}")
     return when
 
 
 def _model(model: Any) -> str:
     if model not in MODELS:
-        raise ParameterError("sun.model", model, "choice", choices=", ".join(MODELS))
+        raise ValueError(f"model must be one of {', '.join(MODELS)}, not {model!r}")
     return model
 
 
@@ -345,8 +349,8 @@ def sun_angles(times: Sequence[_dt.datetime], latitude_deg: float, longitude_deg
         Arrays of shape (len(times),): degrees above the horizon, and degrees
         clockwise from north in [0, 360).
     """
-    latitude = _number("sun.latitude", latitude_deg, -90.0, 90.0)
-    longitude = _number("sun.longitude", longitude_deg, -180.0, 180.0)
+    latitude = _number("latitude_deg", latitude_deg, -90.0, 90.0)
+    longitude = _number("longitude_deg", longitude_deg, -180.0, 180.0)
     model = _model(model)
     times = [_aware(when) for when in times]
     if model == "precise":
@@ -392,11 +396,11 @@ def sun_position(when: _dt.datetime, latitude_deg: float, longitude_deg: float, 
 
     Raises
     ------
-    ParameterError
+    ValueError
         For a naive or non-datetime ``when``, a latitude or longitude out of
-        range, an unknown model, or a non-finite rotation.
+        range, an unknown model, or a non-finite rotation (naming the argument).
     """
-    rotation = _number("sun.rotation", rotation_deg)
+    rotation = _number("rotation_deg", rotation_deg)
     elevation, azimuth = sun_angles([when], latitude_deg, longitude_deg, model=model,
                                     refraction=refraction)
     elevation, azimuth = float(elevation[0]), float(azimuth[0])
@@ -535,10 +539,9 @@ def sun_rgb_irradiance(elevation_deg: float, intensity: float = 1.0) -> np.ndarr
     numpy.ndarray of shape (3,)
         kW m⁻² on a surface facing the sun; zeros below the horizon.
     """
-    scale = _number("sun.intensity", intensity)
+    scale = _number("intensity", intensity)
     if scale < 0.0:
-        raise ParameterError("sun.intensity", intensity, "number_range", low=0.0,
-                             high=math.inf)
+        raise ValueError(f"intensity must be ≥ 0, not {intensity!r}")
     dni = direct_normal_irradiance(elevation_deg)
     if dni <= 0.0:
         return np.zeros(3)
@@ -557,16 +560,15 @@ def sun_angular_radius_deg(distance_m: float = SUN_DISTANCE_M,
 
     Raises
     ------
-    ParameterError
-        ``sun.radius`` not positive, or ``sun.distance`` not larger than it.
+    ValueError
+        ``radius_m`` not positive, or ``distance_m`` not larger than it.
     """
-    radius = _number("sun.radius", radius_m)
-    distance = _number("sun.distance", distance_m)
+    radius = _number("radius_m", radius_m)
+    distance = _number("distance_m", distance_m)
     if radius <= 0.0:
-        raise ParameterError("sun.radius", radius_m, "number_range", low=0.0, high=math.inf)
+        raise ValueError(f"radius_m must be > 0, not {radius_m!r}")
     if distance <= radius:
-        raise ParameterError("sun.radius", radius_m, "must_be_less", other="sun.distance",
-                             other_value=distance_m)
+        raise ValueError(f"radius_m = {radius_m!r} must be less than distance_m = {distance_m!r}")
     return math.degrees(math.asin(radius / distance))
 
 

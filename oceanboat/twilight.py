@@ -111,17 +111,23 @@ def twilight_sky(base_radiance: np.ndarray, base_irradiance, elevation_deg: floa
     elevation_deg
         The real sun's elevation [deg], below h₀.
     view_up : (...) float, optional
-        Sine of each direction's elevation: the blue shift then grows from 0
+        Sine of each direction's elevation (or of each row's, shaped to
+        broadcast against ``base_radiance[..., 0]``): the blue shift then grows from 0
         at the horizon (whose glow keeps sunsky's warm colour) to full at
         :data:`BLUE_FROM_ELEVATION_DEG` and above.
     """
-    lum = np.array([0.2126, 0.7152, 0.0722])
+    dtype = np.result_type(base_radiance, np.float32)  # float32 in, float32 out (the bake's)
+    lum = np.array([0.2126, 0.7152, 0.0722], dtype)
+    blue = NIGHT_BLUE.astype(dtype)
     s, w = twilight_scale(elevation_deg), blueness(elevation_deg)
     y = base_radiance @ lum
     if view_up is not None:
-        up = np.clip(np.asarray(view_up, dtype=float) / math.sin(math.radians(
+        up = np.clip(np.asarray(view_up, dtype=dtype) / math.sin(math.radians(
             BLUE_FROM_ELEVATION_DEG)), 0.0, 1.0)
         w = w * np.sqrt(up)[..., None]
-    shifted = (1.0 - w) * base_radiance + w * y[..., None] * NIGHT_BLUE
-    night = NIGHT_BLUE * (night_fraction() * float(np.dot(lum, base_irradiance)) / math.pi)
-    return s * shifted + night
+    night = blue * (night_fraction() * float(np.dot(lum, base_irradiance)) / math.pi)
+    # s·[(1 − w)·L₀ + w·Y·blue] + night, in as few passes as the arrays allow.
+    result = (s * (1.0 - w)) * base_radiance
+    result += ((s * w) * y[..., None]) * blue
+    result += night
+    return result

@@ -40,6 +40,21 @@ above), ``camera.pitch`` (degrees, + up) and ``camera.roll`` (degrees, + turns
 the camera clockwise seen from behind, so the horizon in the picture turns
 anticlockwise); they are always relative and replace ``camera.target`` by a direction.
 
+**Several boats.** ``fleet.count`` (an integer 0 … 64) draws the number of
+``[[fleet]]`` entries, the boats beside boat 1 (the ``boat`` group): an image
+holds 1 + ``fleet.count`` boats. Entry i keeps the base scene's ``fleet[i]``,
+or starts as a copy of its ``boat`` group when the base has fewer. A key
+``fleet.<boat key>`` (``fleet.heading``, ``fleet.model``,
+``fleet.sloop.hull_color`` …: any key of the ``boat`` group) is drawn for every
+entry, each from its own stream (named ``fleet[i].<key>``), relative draws
+around that entry's value. Two derived keys place a boat around the camera:
+``boat.range``/``fleet.range`` (horizontal distance from the camera [m]) and
+``boat.bearing``/``fleet.bearing`` (clockwise from the camera's view direction
+seen from above [deg]); the one not drawn keeps the base position's. They are
+absolute and exclude ``boat.position``/``fleet.position``. A fleet boat drawn
+closer than :data:`CLEARANCE` hull lengths to an earlier boat is moved out
+along its bearing.
+
 Everything is checked against the parameter table before anything is
 rendered: an unknown key, a distribution outside the parameter's range or a
 value of the wrong type raises :class:`~oceanboat.errors.ParameterError`
@@ -80,6 +95,19 @@ DERIVED = {
     "camera.roll": Param("float", "roll of the camera, + clockwise seen from behind", unit="deg",
                          low=-180.0, high=180.0),
 }
+
+#: Per-boat keys a vary file may draw for ``boat`` and for every ``[[fleet]]`` entry, absolute.
+BOAT_DERIVED = {
+    "range": Param("float", "horizontal distance of the boat from the camera", unit="m", low=0.0, high=1e5),
+    "bearing": Param("float", "direction of the boat from the camera's view, clockwise seen from above",
+                     unit="deg", low=-180.0, high=180.0),
+}
+#: Most ``[[fleet]]`` entries (as :data:`oceanboat.scene.MAX_FLEET`).
+MAX_FLEET = 64
+#: ``fleet.count``: the number of ``[[fleet]]`` entries an image holds (boats beside boat 1).
+FLEET_COUNT = Param("int", "number of [[fleet]] entries (boats beside boat 1)", low=0, high=MAX_FLEET)
+#: A fleet boat placed by range and bearing keeps this many hull lengths (the larger) from earlier boats.
+CLEARANCE = 1.5
 
 #: Kinds a relative draw applies to.
 _RELATIVE_KINDS = ("float", "int", "vector", "color", "datetime")
@@ -139,18 +167,35 @@ def parameter_spec(name: str) -> Param:
     ParameterError
         ``unknown_key`` (with a suggestion) for a name that is not a parameter.
     """
-    from oceanboat.scene import Scene, _unknown_key
+    from oceanboat.scene import Scene, _renamed, _unknown_key
 
     if name in DERIVED:
         return DERIVED[name]
     if not isinstance(name, str) or not name:
         raise ParameterError("vary", name, "string")
+    if name == "fleet.count":
+        return FLEET_COUNT
+    head, _, leaf = name.partition(".")
+    if head in ("boat", "fleet") and leaf in BOAT_DERIVED:
+        return BOAT_DERIVED[leaf]
+    if head == "fleet":  # a key of every fleet entry: the boat group's
+        if not leaf:
+            raise ParameterError(name, NO_VALUE, "table", group=name)
+        try:
+            return parameter_spec(f"boat.{leaf}")
+        except ParameterError as error:
+            if error.reason_key == "unknown_key":  # the suggestion, too, under fleet.
+                prefix, _, key = error.parameter.rpartition(".")
+                allowed = [a.strip() for a in str(error.fields["reason"].fields.get("allowed", "")).split(",")]
+                raise _unknown_key("fleet" + prefix[len("boat"):], key, [a for a in allowed if a]) from None
+            raise _renamed(error, "fleet.") from None
     cls: type = Scene
     parts = name.split(".")
     for depth, part in enumerate(parts):
         fields = {f.name: f for f in dataclasses.fields(cls) if f.metadata}
         prefix = ".".join(parts[:depth])
-        allowed = list(fields) + ([d.split(".")[1] for d in DERIVED] if prefix == "camera" else [])
+        allowed = list(fields) + ([d.split(".")[1] for d in DERIVED] if prefix == "camera" else []) + (
+            list(BOAT_DERIVED) if prefix == "boat" else [])
         if part not in fields:
             raise _unknown_key(prefix, part, allowed)
         f = fields[part]
@@ -212,6 +257,8 @@ def _check_distribution(name: str, table: Any, base) -> Distribution:
         raise ParameterError(f"{name}.relative", relative, "boolean")
     if name in DERIVED:
         relative = True
+    if relative and spec in BOAT_DERIVED.values():
+        raise ParameterError(f"{name}.relative", relative, "vary_absolute")
     if relative and spec.kind not in _RELATIVE_KINDS:
         raise ParameterError(f"{name}.relative", relative, "vary_relative", kind=spec.kind)
     fields: dict[str, Any] = {}
@@ -267,7 +314,16 @@ def _base_dir(base) -> Path | None:
 def _base_value(name: str, base) -> Any:
     if name in DERIVED:
         return 0.0
-    return None if base is None else base.get(name)
+    if base is None:
+        return None
+    if name == "fleet.count":
+        return len(base.fleet)
+    head, _, leaf = name.partition(".")
+    if leaf in BOAT_DERIVED:
+        return None
+    if head == "fleet":  # checked around the boat group's value (entry i draws around its own)
+        return base.get(f"boat.{leaf}")
+    return base.get(name)
 
 
 def _in_range(name: str, spec: Param, value: Any, base) -> Any:
@@ -301,6 +357,10 @@ def parse_vary(data: dict, base=None) -> VarySpec:
     if not isinstance(table, dict):
         raise ParameterError("vary", table, "table", group="vary")
     flat = _flatten(table, "")
+    for head in ("boat", "fleet"):
+        placed = [f"{head}.{leaf}" for leaf in BOAT_DERIVED if f"{head}.{leaf}" in flat]
+        if placed and f"{head}.position" in flat:
+            raise ParameterError(placed[0], NO_VALUE, "vary_conflict", other=f"{head}.position")
     return VarySpec(tuple(_check_distribution(name, flat[name], base) for name in sorted(flat)))
 
 
@@ -333,7 +393,8 @@ def default_vary(base) -> VarySpec:
     camera height −1.5 … +4 m (at least 1 m above the sea), pitch ±4°, roll
     ±3°, field of view ±10°, boat position ±8 m across and from 8 m nearer to
     25 m farther along the view, any heading, hull and sail colours (both
-    boat models'), the water's time and seed.
+    boat models'), the water's time and seed; 0–2 more boats (``fleet.count``)
+    20–150 m from the camera within ±15° of the view, any heading, their own colours.
     Only parameters the table has are drawn; ranges are clipped to the table's.
     """
     height = base.camera.position[1]
@@ -359,9 +420,14 @@ def default_vary(base) -> VarySpec:
     corners = [a * across + b * f for a in (-8.0, 8.0) for b in (-8.0, 25.0)]
     table["boat.position"] = {"dist": "uniform", "relative": True,
                               "low": np.min(corners, axis=0).tolist(), "high": np.max(corners, axis=0).tolist()}
-    for name in ("boat.hull_color", "boat.sail_color", "boat.sloop.hull_color", "boat.sloop.stripe_color",
-                 "boat.sloop.sail_color"):
-        table[name] = {"dist": "uniform", "low": [0.02, 0.02, 0.02], "high": [0.9, 0.9, 0.9]}
+    # Up to two more boats, each 20–150 m away within ±15° of the view, any heading, their own colours.
+    table["fleet.count"] = {"dist": "uniform", "low": 0, "high": 2}
+    table["fleet.range"] = {"dist": "uniform", "low": 20.0, "high": 150.0}
+    table["fleet.bearing"] = {"dist": "uniform", "low": -15.0, "high": 15.0}
+    table["fleet.heading"] = {"dist": "uniform", "low": 0.0, "high": 360.0}
+    for group in ("boat", "fleet"):
+        for key in ("hull_color", "sail_color", "sloop.hull_color", "sloop.stripe_color", "sloop.sail_color"):
+            table[f"{group}.{key}"] = {"dist": "uniform", "low": [0.02, 0.02, 0.02], "high": [0.9, 0.9, 0.9]}
     present = {}
     for name, dist in table.items():
         try:
@@ -463,25 +529,124 @@ def _turn_camera(scene, yaw: float, pitch: float, roll: float) -> dict:
             "camera.target": None}
 
 
+def _is_per_boat(name: str) -> bool:
+    """A ``fleet.<key>`` distribution (drawn once per entry), not ``fleet.count``."""
+    return name.startswith("fleet.") and name != "fleet.count"
+
+
+def _entry_value(entry, key: str) -> Any:
+    """The value of the boat key ``key`` (dotted under the boat group) of a fleet entry."""
+    node: Any = entry
+    for part in key.split("."):
+        node = getattr(node, part)
+    return node
+
+
 def draw_overrides(spec: VarySpec, base, seed: int, index: int) -> dict[str, Any]:
-    """The overrides of image ``index``: parameter name → drawn value (a pure function)."""
+    """The overrides of image ``index``: parameter name → drawn value (a pure function).
+
+    ``fleet.<key>`` distributions give ``fleet[i].<key>`` for each entry i of the
+    image (``fleet.count`` of them, drawn first, or the base's), each from the
+    stream of that name.
+    """
     result: dict[str, Any] = {}
     for d in spec.distributions:
-        result[d.name] = _draw(d, _rng(seed, index, d.name), _base_value(d.name, base))
+        if not _is_per_boat(d.name):
+            result[d.name] = _draw(d, _rng(seed, index, d.name), _base_value(d.name, base))
+    per_boat = [d for d in spec.distributions if _is_per_boat(d.name)]
+    if per_boat:
+        for i in range(int(result.get("fleet.count", len(base.fleet)))):
+            entry = base.fleet[i] if i < len(base.fleet) else base.boat
+            for d in per_boat:
+                key = d.name.removeprefix("fleet.")
+                name = f"fleet[{i}].{key}"
+                base_value = None if key in BOAT_DERIVED else _entry_value(entry, key)
+                result[name] = _draw(d, _rng(seed, index, name), base_value)
     return result
+
+
+def _set_nested(table: dict, key: str, value: Any) -> None:
+    parts = key.split(".")
+    for part in parts[:-1]:
+        table = table.setdefault(part, {})
+    table[parts[-1]] = value
+
+
+def _fleet_tables(base, draws: dict[str, Any]) -> list[dict] | None:
+    """The ``[[fleet]]`` tables of the draws (None: the base's fleet as it is)."""
+    keyed = [k for k in draws if k.startswith("fleet[")]
+    if "fleet.count" not in draws and not keyed:
+        return None
+    count = int(draws.get("fleet.count", len(base.fleet)))
+    tables = [(base.fleet[i] if i < len(base.fleet) else base.boat) for i in range(count)]
+    tables = [base.__class__(boat=entry).to_dict()["boat"] for entry in tables]
+    for name in keyed:
+        head, _, key = name.partition(".")
+        i = int(head[len("fleet["):-1])
+        if key not in BOAT_DERIVED and i < count:
+            _set_nested(tables[i], key, draws[name])
+    return tables
+
+
+def _placed(scene, position, range_m, bearing_deg) -> np.ndarray:
+    """The [x, z] of a boat at ``range_m`` and ``bearing_deg`` from the camera (None: ``position``'s)."""
+    _, _, forward = _view_frame(scene)
+    f = np.array([forward[0], forward[2]], dtype=float)
+    f = f / np.linalg.norm(f) if np.linalg.norm(f) > 1e-9 else np.array([1.0, 0.0])
+    foot = np.array([scene.camera.position[0], scene.camera.position[2]], dtype=float)
+    offset = np.asarray(position, dtype=float) - foot
+    if range_m is None:
+        range_m = float(np.linalg.norm(offset))
+    if bearing_deg is None:  # clockwise from the view, seen from above (x north, z east)
+        bearing_deg = math.degrees(math.atan2(f[0] * offset[1] - f[1] * offset[0], float(f @ offset)))
+    b = math.radians(bearing_deg)
+    direction = np.array([f[0] * math.cos(b) - f[1] * math.sin(b), f[0] * math.sin(b) + f[1] * math.cos(b)])
+    return foot + float(range_m) * direction
+
+
+def _place_boats(scene, draws: dict[str, Any], tables: list[dict] | None) -> dict[str, Any]:
+    """Overrides that put the boats drawn by range and bearing in their places, clear of earlier boats."""
+    overrides: dict[str, Any] = {}
+    boat = scene.boat
+    if any(f"boat.{leaf}" in draws for leaf in BOAT_DERIVED):
+        xz = _placed(scene, boat.position, draws.get("boat.range"), draws.get("boat.bearing"))
+        overrides["boat.position"] = [float(c) for c in xz]
+    placed = [(np.asarray(overrides.get("boat.position", boat.position), float), float(boat.length))]
+    for i, table in enumerate(tables or []):
+        length = float(table.get("length", boat.length))
+        r, b = draws.get(f"fleet[{i}].range"), draws.get(f"fleet[{i}].bearing")
+        if r is None and b is None:
+            placed.append((np.asarray(table["position"], float), length))
+            continue
+        xz = _placed(scene, table["position"], r, b)
+        foot = np.array([scene.camera.position[0], scene.camera.position[2]])
+        for _ in range(64):  # out along the bearing until clear of every earlier boat
+            if all(np.linalg.norm(xz - p) >= CLEARANCE * max(length, n) for p, n in placed):
+                break
+            xz = foot + (xz - foot) * (1.0 + CLEARANCE * length / max(float(np.linalg.norm(xz - foot)), 1.0))
+        table["position"] = [float(c) for c in xz]
+        placed.append((xz, length))
+    if tables is not None:
+        overrides["fleet"] = tables
+    return overrides
 
 
 def apply_draws(base, draws: dict[str, Any]):
     """``base`` with the drawn overrides applied and validated (a ParameterError names the parameter)."""
     from oceanboat.scene import apply_overrides
 
-    overrides = {k: v for k, v in draws.items() if k not in DERIVED}
+    def plain(name: str) -> bool:
+        head, _, leaf = name.partition(".")
+        return name not in DERIVED and not name.startswith("fleet") and not (head == "boat" and leaf in BOAT_DERIVED)
+
+    overrides = {k: v for k, v in draws.items() if plain(k)}
     turn = [float(draws.get(k, 0.0)) for k in ("camera.yaw", "camera.pitch", "camera.roll")]
     scene = apply_overrides(base, overrides) if overrides else base
     if any(turn):
         scene = apply_overrides(scene, _turn_camera(scene, *turn))
-    return scene
+    boats = _place_boats(scene, draws, _fleet_tables(base, draws))
+    return apply_overrides(scene, boats) if boats else scene
 
 
-__all__ = ["DERIVED", "DISTRIBUTIONS", "Distribution", "VarySpec", "apply_draws", "default_vary",
-           "draw_overrides", "load_vary", "parameter_spec", "parse_vary"]
+__all__ = ["BOAT_DERIVED", "CLEARANCE", "DERIVED", "DISTRIBUTIONS", "FLEET_COUNT", "Distribution", "VarySpec",
+           "apply_draws", "default_vary", "draw_overrides", "load_vary", "parameter_spec", "parse_vary"]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +36,40 @@ def _even(pixels: np.ndarray) -> np.ndarray:
     if h % 2 == 0 and w % 2 == 0:
         return pixels
     return np.pad(pixels, ((0, h % 2), (0, w % 2), (0, 0)), mode="edge")
+
+
+def _die_with_parent() -> None:
+    """In the child, before ffmpeg starts: its own process group (Ctrl-C reaches the parent
+    only, which ends it cleanly), and SIGKILL when the parent dies, however it dies (Linux)."""
+    import ctypes
+    import os
+    import signal
+    import sys
+
+    os.setpgrp()
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+
+
+def _start_ffmpeg(path: Path, width: int, height: int, fps: float):
+    """ffmpeg (``imageio-ffmpeg``'s) encoding raw RGB24 frames from its stdin to H.264 ``path``.
+
+    libx264, yuv420p, CRF :data:`MP4_CRF`, ``+faststart``. ffmpeg ends with
+    this process, even after a SIGKILL that gives it no chance to clean up.
+    """
+    import subprocess
+    from fractions import Fraction
+
+    import imageio_ffmpeg
+
+    rate = Fraction(fps).limit_denominator()
+    command = [imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-v", "error", "-f", "rawvideo",
+               "-vcodec", "rawvideo", "-s", f"{width}x{height}", "-pix_fmt", "rgb24",
+               "-r", str(rate), "-i", "-", "-an", "-vcodec", "libx264", "-pix_fmt", "yuv420p",
+               "-crf", str(MP4_CRF), "-movflags", "+faststart", str(path)]
+    return subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, preexec_fn=_die_with_parent)
 
 
 def write_video(frame_paths, path, fps: float) -> Path:
@@ -73,24 +108,27 @@ def write_video(frame_paths, path, fps: float) -> Path:
             return np.asarray(image.convert("RGB"))
 
     def write_mp4(tmp: Path) -> None:
-        import imageio_ffmpeg
-
         first = _even(pixels(frame_paths[0]))
         height, width = first.shape[:2]
-        writer = imageio_ffmpeg.write_frames(
-            str(tmp), (width, height), fps=float(fps), codec="libx264", quality=None,
-            macro_block_size=1, ffmpeg_log_level="error",
-            output_params=["-crf", str(MP4_CRF), "-movflags", "+faststart"])
-        writer.send(None)  # starts ffmpeg
+        encoder = _start_ffmpeg(tmp, width, height, fps)
         try:
             for p in frame_paths:
                 frame = _even(pixels(p))
                 if frame.shape != first.shape:
                     raise OceanboatError("video_failed", path=str(path),
                                          detail=f"{p.name} has another size")
-                writer.send(np.ascontiguousarray(frame))
+                encoder.stdin.write(np.ascontiguousarray(frame).tobytes())
+            encoder.stdin.close()
+            errors = encoder.stderr.read()  # ffmpeg -v error: a few lines at most
+            encoder.wait()
+            if encoder.returncode != 0:
+                raise RuntimeError(f"ffmpeg exited with {encoder.returncode}: "
+                                   f"{errors.decode('utf-8', 'replace').strip()[-300:]}")
         finally:
-            writer.close()
+            if encoder.poll() is None:
+                encoder.kill()
+                encoder.wait()
+            encoder.stderr.close()
 
     def write_gif(tmp: Path) -> None:
         frames = (Image.open(p).convert("RGB") for p in frame_paths)

@@ -327,25 +327,29 @@ def _parse_polar(text: str, shown: str, source: str) -> Polar:
 
 # ------------------------------------------------------------------- motion
 
-def _check_number(value, parameter: str) -> float:
+def _check_number(value, argument: str) -> float:
+    """``value`` as a finite float, or a ValueError naming the function's ``argument``.
+
+    The motion functions are a lower layer: they take checked scene values and
+    state their own contract (the scene's parameter table gives the ranges).
+    """
     if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise ParameterError(parameter, value, "number")
+        raise ValueError(f"{argument} must be a number, not {value!r}")
     if not math.isfinite(float(value)):
-        raise ParameterError(parameter, value, "finite_number")
+        raise ValueError(f"{argument} must be finite, not {value!r}")
     return float(value)
 
 
-def _check_positive(value, parameter: str) -> float:
-    number = _check_number(value, parameter)
+def _check_positive(value, argument: str) -> float:
+    number = _check_number(value, argument)
     if number <= 0.0:
-        raise ParameterError(parameter, value, "positive_number")
+        raise ValueError(f"{argument} must be > 0, not {value!r}")
     return number
 
 
 def _check_model(model) -> str:
     if model not in MOTION_MODELS:
-        raise ParameterError("animation.motion", model, "choice",
-                             choices=", ".join(MOTION_MODELS))
+        raise ValueError(f"model must be one of {', '.join(MOTION_MODELS)}, not {model!r}")
     return model
 
 
@@ -356,7 +360,7 @@ def _resolve_polar(polar) -> Polar:
         return polar
     if isinstance(polar, str | os.PathLike):
         return load_polar(polar)
-    raise ParameterError("animation.polar", polar, "polar_type")
+    raise ValueError(f"polar must be a Polar, a path or None, not {type(polar).__name__}")
 
 
 def boat_speed(heading_deg: float, *, wind_speed: float, wind_from_deg: float,
@@ -388,20 +392,20 @@ def boat_speed(heading_deg: float, *, wind_speed: float, wind_from_deg: float,
     the original). ``polar``: the table's speed, 0 in the no-go zone, capped
     at :func:`hull_speed_mps` (LWL).
     """
-    heading = _check_number(heading_deg, "boat.heading")
-    wind = _check_number(wind_speed, "wind.speed")
-    if not 0.0 <= wind <= 40.0:
-        raise ParameterError("wind.speed", wind_speed, "number_range", low=0, high=40)
-    wind_from = _check_number(wind_from_deg, "wind.direction")
+    heading = _check_number(heading_deg, "heading_deg")
+    wind = _check_number(wind_speed, "wind_speed")
+    if wind < 0.0:
+        raise ValueError(f"wind_speed must be ≥ 0 m/s, not {wind_speed!r}")
+    wind_from = _check_number(wind_from_deg, "wind_from_deg")
     model = _check_model(model)
-    length = _check_positive(boat_length, "boat.length")
+    length = _check_positive(boat_length, "boat_length")
     twa = true_wind_angle(heading, wind_from)
     if model == "seed":
         # α is measured from the direction the wind blows TOWARD: α = 180° − TWA.
         cos_alpha = math.cos(math.radians(180.0 - twa))
         return wind * cos_alpha if cos_alpha > 0.0 else 0.0
     lwl = length if waterline_length is None else _check_positive(
-        waterline_length, "boat.waterline_length")
+        waterline_length, "waterline_length")
     table_speed = _resolve_polar(polar).speed(twa, wind)
     return min(table_speed, hull_speed_mps(lwl))
 
@@ -415,7 +419,7 @@ def initial_state(position_xz, heading_deg: float, *, wind_speed: float,
     Parameters as in :func:`boat_speed`; ``position_xz`` is (x, z) [m] in the
     world frame (``boat.position``), ``time_s`` the clock [s].
     """
-    x, z = (_check_number(v, "boat.position") for v in _pair(position_xz))
+    x, z = (_check_number(v, "position_xz") for v in _pair(position_xz))
     polar = _resolve_polar(polar) if model == "polar" else polar
     speed = boat_speed(heading_deg, wind_speed=wind_speed, wind_from_deg=wind_from_deg,
                        model=model, polar=polar, boat_length=boat_length,
@@ -429,7 +433,7 @@ def _pair(value) -> tuple:
     try:
         x, z = value
     except (TypeError, ValueError):
-        raise ParameterError("boat.position", value, "vector", n=2, example="[0.0, 0.0]") from None
+        raise ValueError(f"position_xz must be a pair (x, z) [m], not {value!r}") from None
     return x, z
 
 
@@ -462,14 +466,14 @@ def step(state: BoatState, *, wind_speed: float, wind_from_deg: float, dt: float
         Scene rotation [deg] (``sun.rotation``; see :mod:`oceanboat.frame`):
         turns the compass heading into a world direction.
     """
-    dt = _check_positive(dt, "animation.dt")
+    dt = _check_positive(dt, "dt")
     model = _check_model(model)
     if model == "polar":
         polar = _resolve_polar(polar)
     speed = boat_speed(state.heading_deg, wind_speed=wind_speed, wind_from_deg=wind_from_deg,
                        model=model, polar=polar, boat_length=boat_length,
                        waterline_length=waterline_length)
-    bow = compass_to_world(state.heading_deg, 0.0, _check_number(rotation_deg, "sun.rotation"))
+    bow = compass_to_world(state.heading_deg, 0.0, _check_number(rotation_deg, "rotation_deg"))
     x, z = state.position_xz
     return replace(state, position_xz=(float(x + speed * dt * bow[0]),
                                        float(z + speed * dt * bow[2])),
@@ -500,9 +504,8 @@ def trajectory(initial: BoatState, n_frames: int, dt: float, **kwargs) -> list[B
     """
     if (isinstance(n_frames, bool) or not isinstance(n_frames, int | np.integer)
             or not 1 <= n_frames <= _MAX_FRAMES):
-        raise ParameterError("animation.frames", n_frames, "integer_range", low=1,
-                             high=_MAX_FRAMES)
-    dt = _check_positive(dt, "animation.dt")
+        raise ValueError(f"n_frames must be an integer from 1 to {_MAX_FRAMES}, not {n_frames!r}")
+    dt = _check_positive(dt, "dt")
     if _check_model(kwargs.get("model", "polar")) == "polar":
         # Read the table once for the whole sequence rather than once a frame.
         kwargs["polar"] = _resolve_polar(kwargs.get("polar"))

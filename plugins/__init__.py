@@ -10,6 +10,7 @@ current variant:
 * ``spectral_water`` — the spectral sea's rough, normal-mapped dielectric (:mod:`.spectral_water`).
 * ``hazy_path`` — Mitsuba's path tracer with aerial perspective (:mod:`.hazy_path`).
 * ``sailcloth`` — a thin sheet with diffuse reflection and transmission (:mod:`.sailcloth`).
+* ``sky_map`` — the baked sky: ``envmap`` with a fine band at the horizon (:mod:`.sky_map`).
 
 Registration is per variant and safe to call twice.
 """
@@ -19,7 +20,7 @@ from __future__ import annotations
 import importlib
 
 _PLUGIN_MODULES = ("whitted", "whitted_material", "perlin_water", "spectral_water",
-                   "hazy_path", "sailcloth")
+                   "hazy_path", "sailcloth", "sky_map")
 _registered: set[str] = set()
 
 

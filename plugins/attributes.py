@@ -27,12 +27,17 @@ name                      size  meaning
                                 specular term toward the lights (the spectral sea's
                                 microfacet glint); its mirror child then does not see
                                 emitters, so the sun is counted once. 0 otherwise
+``attenuation``           1     Beer–Lambert absorption coefficient a (1/m) inside the
+                                object (against the geometric normal): a ray that
+                                refracts in carries exp(−a·t) over the distance t to
+                                its next hit (0: none; the water and the sails: 0)
 ``color``                 3     base colour C in linear RGB (texture at ``si.uv``)
 ``normal``                3     world-space shading normal after bump mapping,
                                 unit length, on the side of ``si.n``
 ========================  ====  ===================================================
 """
 
-SCALAR_ATTRIBUTES = ("ka", "kd", "ks", "phong_exponent", "kr", "kt", "ior", "fresnel", "glint")
+SCALAR_ATTRIBUTES = ("ka", "kd", "ks", "phong_exponent", "kr", "kt", "ior", "fresnel", "glint",
+                     "attenuation")
 VECTOR_ATTRIBUTES = ("color", "normal")
 ATTRIBUTES = SCALAR_ATTRIBUTES + VECTOR_ATTRIBUTES

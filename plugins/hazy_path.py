@@ -27,6 +27,15 @@ Path tracer with aerial perspective (:monosp:`hazy_path`)
      sphere) and shadow rays are not attenuated: the sky and the sun's
      irradiance already hold the air above. 0: off. (Default: 0)
 
+**Absorbing interiors.** A shape with a ``homogeneous`` interior medium of
+albedo 0 (oceanboat's boat materials with ``attenuation`` > 0, the original's
+attenuation coefficient) absorbs: a path segment inside it carries
+exp(−σ_t·t). The medium is entered and left by BSDF transmission, as in
+``volpath`` (``si.target_medium``); scattering media are not supported (their
+albedo is ignored) — oceanboat makes only absorbing ones. The integrator
+tracks media when a top-level shape has one, or when ``absorbing`` (|bool|,
+default false) is set (media inside instanced shapegroups).
+
 With ``extinction = 0`` it is Mitsuba's ``path`` (``src/integrators/path.cpp``)
 step by step — next-event estimation for smooth BSDFs, multiple importance
 sampling against BSDF sampling (power heuristic), Russian roulette on
@@ -57,6 +66,16 @@ import mitsuba as mi
 from .whitted import horizon_radiance
 
 
+def _absorbed(medium, si, β, active):
+    """β after the segment to ``si`` inside ``medium`` (purely absorbing: exp(−σ_t·t)); as is outside."""
+    inside = active & (medium != None)  # noqa: E711 (pointer comparison, per lane)
+    mei = dr.zeros(mi.MediumInteraction3f)
+    mei.p = si.p  # a homogeneous medium's σ_t is the same everywhere
+    sigma_t = mi.Spectrum(medium.get_majorant(mei, inside))
+    # exp(−σ_t·∞) = 0 for a ray that escapes from inside; no 0·∞ outside.
+    return dr.select(inside & (sigma_t > 0), β * dr.exp(-sigma_t * si.t), β)
+
+
 def _mis_weight(pdf_a, pdf_b):
     """Power heuristic (β = 2), as Mitsuba's ``mis_weight``; 0 where both are 0."""
     a2 = dr.square(pdf_a)
@@ -76,8 +95,20 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
         self.rr_depth = int(props.get("rr_depth", 5))
         self.hide_emitters = bool(props.get("hide_emitters", False))
         self.extinction = float(props.get("extinction", 0.0))
+        # Track absorbing media even where no top-level shape has one (a fleet's shapegroups).
+        self.absorbing = bool(props.get("absorbing", False))
         if not self.extinction >= 0.0:
             raise ValueError(f"hazy_path: extinction = {self.extinction}: must be ≥ 0")
+        # Opaque, so that a new visibility (Renderer.update) reuses the compiled kernels.
+        self.m_extinction = mi.Float(self.extinction)
+        dr.make_opaque(self.m_extinction)
+
+    def traverse(self, cb):
+        cb.put("extinction", self.m_extinction, mi.ParamFlags.NonDifferentiable)
+
+    def parameters_changed(self, keys=None):
+        dr.make_opaque(self.m_extinction)
+        self.extinction = float(self.m_extinction[0])
 
     def aov_names(self):
         return []
@@ -100,15 +131,19 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
         prev_si = dr.zeros(mi.SurfaceInteraction3f)
         prev_bsdf_pdf = mi.Float(1.0)            # pdf of the BSDF sample that made `ray`
         prev_bsdf_delta = mi.Bool(True)          # whether it was a delta lobe
+        absorbing = self.absorbing or any(s.interior_medium() is not None for s in scene.shapes())
+        medium = mi.MediumPtr(medium)            # the absorbing medium the ray is in
 
         while dr.hint(active, max_iterations=self.max_depth, label="hazy_path"):
             si = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=depth == 0,
                                      active=active)
+            if absorbing:
+                β = _absorbed(medium, si, β, active)
 
             if self.extinction > 0.0:
                 # Koschmieder per segment, on surfaces that are not emitters.
                 hazy = active & si.is_valid() & (si.emitter(scene) == None)  # noqa: E711
-                t_air = dr.exp(-self.extinction * si.t)
+                t_air = dr.exp(-self.m_extinction * si.t)
                 L += dr.select(hazy, β * (1.0 - t_air) * horizon_radiance(env, si, ray.d, hazy),
                                0.0)
                 β = dr.select(hazy, β * t_air, β)
@@ -139,6 +174,9 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
             bs, bsdf_weight = bsdf.sample(bsdf_ctx, si, sampler.next_1d(), sampler.next_2d(),
                                           active_next)
             ray = si.spawn_ray(si.to_world(bs.wo))
+            if absorbing:
+                crossed = active_next & mi.has_flag(bs.sampled_type, mi.BSDFFlags.Transmission)
+                medium = dr.select(crossed, si.target_medium(ray.d), medium)
             η *= bs.eta
             β *= bsdf_weight
             prev_si = mi.SurfaceInteraction3f(si)

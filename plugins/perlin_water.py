@@ -320,7 +320,7 @@ class PerlinWater(mi.BSDF):
             return mi.Float(1.0)
         if name == "glint":
             return mi.Float(1.0 if self.roughness else 0.0)
-        if name in ("ka", "kd", "ks", "phong_exponent", "kr", "kt", "foam"):
+        if name in ("ka", "kd", "ks", "phong_exponent", "kr", "kt", "foam", "attenuation"):
             return mi.Float(0.0)
         raise ValueError(f"perlin_water has no scalar attribute {name!r}")
 

@@ -20,9 +20,11 @@ Spectral sea water (:monosp:`spectral_water`)
    - Number of cascades n (1–6). (Default: 1)
  * - fields_<c>
    - |bitmap|
-   - Cascade c's fields on its N×N grid, 4 channels: ∂η/∂x, ∂η/∂z,
-     λ∂D_x/∂x, λ∂D_z/∂z (:func:`oceanboat.sea.waves.Ocean.fields`). Grid
-     point (j, i) lies at x = i·L_c/N, z = j·L_c/N from the texture origin.
+   - Cascade c's fields on its N×N grid, 4 channels: ∂η/∂x, ∂η/∂z
+     (:func:`oceanboat.sea.waves.Ocean.fields`), the whitecaps' past-averaged
+     squeeze λ∇·D̃ (:func:`oceanboat.sea.foam.memory_fields`; 0 on cascades
+     that make no whitecaps) and 0 (unused). Grid point (j, i) lies at
+     x = i·L_c/N, z = j·L_c/N from the texture origin.
  * - size_<c>, k_mid_<c>
    - |float|
    - Tile size L_c [m] and mid-band wavenumber [rad/m] of cascade c.
@@ -48,6 +50,13 @@ Spectral sea water (:monosp:`spectral_water`)
      f = d·footprint_per_metre / max(|camera_y|/d, 10⁻⁴); cascade c has the
      weight w_c = 1 − smoothstep((f·k_mid_c/2π − 0.25) / 0.75), a function of
      position only. (Default: 0, 0, 0, 0)
+ * - foam_threshold, foam_edge
+   - |float|
+   - Whitecaps: the foam cover is a smoothstep of J_T = 1 + Σ_c (channel 2 of
+     fields_c) from none at foam_threshold + foam_edge/2 to full at
+     foam_threshold − foam_edge/2 (:mod:`oceanboat.sea.foam`: 1 − A_thr/T and
+     its edge), a Lambertian layer of albedo 0.55 mixed in, and the foam.Y AOV.
+     (Default: −10⁹ (none), 0.02)
  * - roughness
    - |bool|
    - Hand the unresolved slope variance to the roughness; false gives a
@@ -112,14 +121,13 @@ MIN_COS = 1e-4
 MIN_VARIANCE = 2e-5
 MAX_CASCADES = 6
 _GLOBAL = ("sigma_u2", "sigma_c2", "wind_angle", "footprint_per_metre", "camera_x", "camera_y",
-           "camera_z", "int_ior", "foam_threshold")
-#: Albedo of fresh foam (Whitlock et al. 1982: 0.5–0.6 in the visible) and the width of
-#: the coverage's soft edge in J.
+           "camera_z", "int_ior", "foam_threshold", "foam_edge")
+#: Albedo of fresh foam (Whitlock et al. 1982: 0.5–0.6 in the visible).
 FOAM_ALBEDO = 0.55
-FOAM_EDGE = 0.04
 _PER_CASCADE = ("size", "k_mid", "offset_u", "offset_v", "var_u", "var_c")
 _DEFAULTS = {"sigma_u2": 0.0158, "sigma_c2": 0.0126, "wind_angle": 0.0, "footprint_per_metre": 0.0,
              "camera_x": 0.0, "camera_y": 0.0, "camera_z": 0.0, "int_ior": 1.333, "foam_threshold": -1.0e9,
+             "foam_edge": 0.02,
              "size": 1.0, "k_mid": 1.0, "offset_u": 0.0, "offset_v": 0.0, "var_u": 0.0, "var_c": 0.0}
 
 
@@ -210,12 +218,11 @@ class SpectralWater(mi.BSDF):
         return weights
 
     def slopes(self, si):
-        """Resolved slopes (∂η/∂x, ∂η/∂z) at ``si``, the unresolved (σu², σc²), J ≈ (1+a)(1+b), the wake's foam."""
+        """Resolved slopes (∂η/∂x, ∂η/∂z) at ``si``, the unresolved (σu², σc²), the whitecaps' J_T, the wake's foam."""
         weights = self._weights(si)
         gx = mi.Float(0.0)
         gz = mi.Float(0.0)
-        dxx = mi.Float(0.0)
-        dzz = mi.Float(0.0)
+        squeeze = mi.Float(0.0)
         var_u = mi.Float(0.0)
         var_c = mi.Float(0.0)
         for c, texture in enumerate(self.textures):
@@ -228,8 +235,7 @@ class SpectralWater(mi.BSDF):
             w = weights[c]
             gx += w * values[0]
             gz += w * values[1]
-            dxx += values[2]
-            dzz += values[3]
+            squeeze += values[2]
             var_u += w * w * getattr(self, f"var_u_{c}")
             var_c += w * w * getattr(self, f"var_c_{c}")
         # The boat's wake: slopes the mesh carries as its attribute ``vertex_wake``
@@ -240,7 +246,7 @@ class SpectralWater(mi.BSDF):
         gz += wake.z
         un_u = dr.maximum(self.sigma_u2 - var_u, MIN_VARIANCE)
         un_c = dr.maximum(self.sigma_c2 - var_c, MIN_VARIANCE)
-        return gx, gz, un_u, un_c, (1.0 + dxx) * (1.0 + dzz), wake.y
+        return gx, gz, un_u, un_c, 1.0 + squeeze, wake.y
 
     def frame(self, si):
         """The perturbed shading frame (world space; s along the wind), α_u, α_v and the foam cover."""
@@ -256,7 +262,8 @@ class SpectralWater(mi.BSDF):
         normal = dr.select(facing_away, 2.0 * dr.dot(normal, n) * n - normal, normal)
         cover = mi.Float(0.0)
         if self.roughness:  # foam is a glossy-world layer: off with the Dirac water
-            t = dr.clip((self.foam_threshold - jacobian) / FOAM_EDGE + 0.5, 0.0, 1.0)
+            edge = dr.maximum(self.foam_edge, 1e-6)
+            t = dr.clip((self.foam_threshold - jacobian) / edge + 0.5, 0.0, 1.0)
             cover = dr.maximum(t * t * (3.0 - 2.0 * t), dr.clip(trail, 0.0, 1.0))
         return (rough_water.wind_frame(normal, self.wind_angle), dr.sqrt(2.0 * un_u),
                 dr.sqrt(2.0 * un_c), cover)
@@ -345,7 +352,7 @@ class SpectralWater(mi.BSDF):
             return FOAM_ALBEDO * self.frame(si)[3]
         if name == "foam":
             return self.frame(si)[3]
-        if name in ("ks", "phong_exponent", "kr", "kt"):
+        if name in ("ks", "phong_exponent", "kr", "kt", "attenuation"):
             return mi.Float(0.0)
         raise ValueError(f"spectral_water has no scalar attribute {name!r}")
 

@@ -35,7 +35,7 @@ Whitted ray tracer (:monosp:`whitted`)
    - Add the AOVs ``depth.Y`` (distance from the camera to the primary hit,
      m; 0 on the sky), ``normal.X/Y/Z`` (world-space shading normal after bump
      mapping, facing the camera), ``boat.Y`` (1 where the primary hit's
-     shape has an id starting with ``boat``) and ``slope_var.X/Z`` (the
+     shape, or the instance it belongs to, has an id starting with ``boat``) and ``slope_var.X/Z`` (the
      unresolved slope variance along and across the wind that the water hands
      to its roughness; 0 elsewhere) and ``foam.Y`` (the spectral sea's whitecap
      cover, 0–1). (Default: false)
@@ -74,7 +74,14 @@ no shadow rays. kr and kt are the BSDF's attributes, or, where its
 ``fresnel`` attribute is 1, (1 − kd − ks)·F and (1 − kd − ks)·(1 − F) from the
 exact dielectric Fresnel term for its ``ior`` (water); under total internal
 reflection the transmitted energy goes to reflection. Transmitted radiance is
-scaled by η_ti² as in stock ``dielectric``, so ``path`` agrees. A ray that
+scaled by η_ti² as in stock ``dielectric``, so ``path`` agrees. **Absorption**
+(the original's attenuation coefficient): a ray refracted into an object
+(against its geometric normal) whose BSDF's ``attenuation`` attribute is a > 0
+carries exp(−a·t) over the distance t to its next hit (0 if it escapes: the
+object should be closed); reflections inside keep it, a refraction out ends
+it. Shadow rays leaving such an object multiply by exp(−a·t) of their segment
+inside. ``path`` renders the same with an absorbing interior medium
+(``volpath``). A ray that
 escapes returns the environment emitter (sky colour or gradient, and the deep
 water colour below the horizon); a ray that hits an emissive shape (the sun
 sphere) returns its emission.
@@ -102,6 +109,15 @@ cut-off is Whitted's own bias (it drops contributions below the threshold).
 
 Reference: T. Whitted, "An improved illumination model for shaded display",
 Communications of the ACM 23(6), 343–349, 1980.
+
+.. tabs::
+
+    .. code-tab:: python
+
+        'type': 'whitted',
+        'max_depth': 6,
+        'ambient': [0.01, 0.01, 0.012],
+        'aovs': True
 """
 
 from __future__ import annotations
@@ -109,7 +125,9 @@ from __future__ import annotations
 import drjit as dr
 import mitsuba as mi
 
-_SCALARS = ("ka", "kd", "ks", "phong_exponent", "kr", "kt", "ior", "fresnel", "glint")
+from .sky_map import HORIZON_LIFT  # the airlight's elevation (0.3°), shared with sky_map
+
+_SCALARS = ("ka", "kd", "ks", "phong_exponent", "kr", "kt", "ior", "fresnel", "glint", "attenuation")
 
 
 def _fetch_attributes(bsdf, si, active):
@@ -124,7 +142,7 @@ def _fetch_attributes(bsdf, si, active):
         normal = mi.Vector3f(bsdf.eval_attribute_3("normal", si, active))
     else:
         zero = mi.Float(0.0)
-        scalars = [zero, mi.Float(1.0), zero, zero, zero, zero, mi.Float(1.0), zero, zero]
+        scalars = [zero, mi.Float(1.0), zero, zero, zero, zero, mi.Float(1.0), zero, zero, zero]
         color = mi.Color3f(bsdf.eval_diffuse_reflectance(si, active))
         n = si.sh_frame.n
         normal = mi.Vector3f(dr.select(dr.dot(n, si.n) < 0, -n, n))
@@ -146,10 +164,11 @@ def _fetch_foam(bsdf, si, active):
 
 
 def _fetch_kt(bsdf, si, active):
-    """The shadow transparency of one BSDF (0 for stock BSDFs)."""
+    """The shadow transparency and the absorption (1/m) of one BSDF (0, 0 for stock BSDFs)."""
     if getattr(bsdf, "oceanboat_attributes", False) or type(bsdf) is not mi.BSDF:
-        return mi.Float(bsdf.eval_attribute_1("kt", si, active))
-    return mi.Float(0.0)
+        return (mi.Float(bsdf.eval_attribute_1("kt", si, active)),
+                mi.Float(bsdf.eval_attribute_1("attenuation", si, active)))
+    return mi.Float(0.0), mi.Float(0.0)
 
 
 def _ambient_value(value):
@@ -163,11 +182,6 @@ def _ambient_value(value):
     return (float(value[0]), float(value[1]), float(value[2]))
 
 
-#: Sine of the elevation at which the horizon sky's airlight is read (0.3°): just
-#: above the horizon, where the baked map holds sky, not the deep water.
-HORIZON_LIFT = 0.005
-
-
 def horizon_radiance(env, si, d, active):
     """Radiance of the environment at the horizon, in the azimuth of ``d`` (0 without one).
 
@@ -176,6 +190,8 @@ def horizon_radiance(env, si, d, active):
     """
     if env is None:
         return mi.Color3f(0.0)
+    if hasattr(env, "horizon_radiance"):  # oceanboat's sky_map: a table of that row, cheaper
+        return env.horizon_radiance(d, active)
     h = mi.Vector3f(d.x, 0.0, d.z)
     norm = dr.norm(h)
     h = dr.select(norm > 1e-6, h / dr.maximum(norm, 1e-6), mi.Vector3f(1.0, 0.0, 0.0))
@@ -183,6 +199,18 @@ def horizon_radiance(env, si, d, active):
     si_h = mi.SurfaceInteraction3f(si)
     si_h.wi = -h
     return mi.Color3f(env.eval(si_h, active))
+
+
+def _primary_aovs(si, nf, first, boat_shapes, depth, n, boat, slope, foam):
+    """The AOVs (depth, normal, boat mask, slope variance, foam) updated at the primary hits ``first``."""
+    is_boat = mi.Bool(False)
+    for ptr in boat_shapes:
+        is_boat |= (si.shape == ptr) | (si.instance == ptr)  # a fleet's boats are instances
+    bsdf = dr.select(first, si.bsdf(), mi.BSDFPtr(None))
+    return (dr.select(first, si.t, depth), dr.select(first, nf, n),
+            dr.select(first & is_boat, 1.0, boat),
+            dr.select(first, dr.dispatch(bsdf, _fetch_slope_variance, si, first), slope),
+            dr.select(first, dr.dispatch(bsdf, _fetch_foam, si, first), foam))
 
 
 def _max3(c):
@@ -209,14 +237,20 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         self.extinction = float(props.get("extinction", 0.0))
         if not self.extinction >= 0.0:
             raise ValueError(f"whitted: extinction = {self.extinction}: must be ≥ 0")
+        # Opaque, so that a new visibility (Renderer.update) reuses the compiled kernels.
+        self.m_extinction = mi.Float(self.extinction)
+        dr.make_opaque(self.m_extinction)
 
     def traverse(self, cb):
         # Named like a nested rgb texture's value, so scene code can update
         # ``integrator.ambient.value`` whichever way the ambient was given.
         cb.put("ambient.value", self.m_ambient, mi.ParamFlags.NonDifferentiable)
+        cb.put("extinction", self.m_extinction, mi.ParamFlags.NonDifferentiable)
 
     def parameters_changed(self, keys=None):
         dr.make_opaque(self.m_ambient)
+        dr.make_opaque(self.m_extinction)
+        self.extinction = float(self.m_extinction[0])
 
     def aov_names(self):
         names = []
@@ -238,7 +272,8 @@ class WhittedIntegrator(mi.SamplingIntegrator):
     def _transmittance(self, scene, si, target, active):
         """Shadow coefficient S from ``si`` to the point ``target``, and the rays traced.
 
-        Opaque blockers give 0; transparent ones multiply by their kt. Rays
+        Opaque blockers give 0; transparent ones multiply by their kt, and by
+        exp(−a·t) where the ray leaves an object of attenuation a after t inside it. Rays
         that first pass an any-hit test (the common case) cost one ray_test.
         """
         ray = si.spawn_ray_to(target)
@@ -252,9 +287,11 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             if self.count_rays:
                 rays += dr.select(loop, 1.0, 0.0)
             valid = loop & hit.is_valid()
-            kt = dr.dispatch(dr.select(valid, hit.bsdf(), mi.BSDFPtr(None)), _fetch_kt, hit,
-                             valid)
-            s = dr.select(valid, s * kt, s)
+            kt, a = dr.dispatch(dr.select(valid, hit.bsdf(), mi.BSDFPtr(None)), _fetch_kt, hit,
+                                valid)
+            # Leaving an absorbing object: Beer–Lambert over the segment inside it.
+            leave = valid & (a > 0) & (dr.dot(ray.d, hit.n) > 0)
+            s = dr.select(valid, s * kt * dr.select(leave, dr.exp(-a * hit.t), 1.0), s)
             count += 1
             # Too many blockers: count the ray as blocked.
             s = dr.select(valid & (count > self.max_blockers), 0.0, s)
@@ -300,9 +337,10 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         """Local shading and the two children of the hits ``shade``.
 
         Returns (local radiance, shadow rays traced, facing normal, reflected ray,
-        refracted ray, their accumulated weights, whether each is traced).
+        refracted ray, their accumulated weights, whether each is traced, whether the
+        reflection hides emitters, the absorption 1/m along the refracted ray).
         """
-        (ka, kd, ks, p, kr, kt, ior, fresnel, glint, color, n) = dr.dispatch(
+        (ka, kd, ks, p, kr, kt, ior, fresnel, glint, att, color, n) = dr.dispatch(
             dr.select(shade, si.bsdf(), mi.BSDFPtr(None)), _fetch_attributes, si, shade)
         v = -ray.d
         nf = dr.select(dr.dot(n, v) < 0, -n, n)  # two-sided shading
@@ -345,15 +383,18 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             live_t &= dr.dot(d_t, si.n) * side_v < 0
         # The glint's mirror child must not see the sun again (light sampling found it).
         hide_r = shade & (glint > 0.5)
+        # Beer–Lambert: a refracted ray that enters the object (against its geometric
+        # normal) is absorbed at its ``attenuation`` until its next hit; one that leaves is not.
+        att_t = dr.select(dr.dot(d_t, si.n) < 0, att, 0.0)
         return (local, n_rays, nf, si.spawn_ray(d_r), si.spawn_ray(d_t), beta_r, beta_t,
-                live_r, live_t, hide_r)
+                live_r, live_t, hide_r, att_t)
 
     def _no_shade(self, si, ray, beta, depth, shade, samples):
         """What :meth:`_shade` returns where nothing is shaded (no children)."""
         zero = mi.Color3f(0.0)
         no = mi.Bool(False)
         return (zero, mi.Float(0.0), mi.Vector3f(0.0), mi.Ray3f(ray), mi.Ray3f(ray), zero, zero,
-                no, no, no)
+                no, no, no, mi.Float(0.0))
 
     # -- the tree ---------------------------------------------------------------
 
@@ -380,6 +421,8 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         pend_valid = mi.Bool(False)
         hide = mi.Bool(False)  # this ray left a glint surface: emitters were light-sampled
         pend_hide = mi.Bool(False)
+        att = mi.Float(0.0)  # Beer–Lambert absorption (1/m) of the object this ray is inside
+        pend_att = mi.Float(0.0)
         aov_depth = mi.Float(0.0)
         aov_n = mi.Vector3f(0.0)
         aov_boat = mi.Float(0.0)
@@ -392,6 +435,8 @@ class WhittedIntegrator(mi.SamplingIntegrator):
                 rays += dr.select(active, 1.0, 0.0)
             hit = active & si.is_valid()
             escaped = active & ~si.is_valid()
+            # Inside an absorbing object: exp(−a·t) to the next hit (0 if the ray escapes).
+            beta = dr.select(active & (att > 0), beta * dr.exp(-att * si.t), beta)
             show = mi.Bool(True) if not self.hide_emitters else ~primary
 
             if env is not None:
@@ -410,7 +455,7 @@ class WhittedIntegrator(mi.SamplingIntegrator):
                 # Aerial perspective (Koschmieder): the segment to a surface hit lets
                 # T = exp(-β t) of that surface through and adds (1 - T) of the horizon
                 # sky's airlight; rays that escape, or meet the sun, already see the sky.
-                t_air = dr.exp(-self.extinction * si.t)
+                t_air = dr.exp(-self.m_extinction * si.t)
                 result += dr.select(shade, beta * (1.0 - t_air)
                                     * horizon_radiance(env, si, ray.d, shade), 0.0)
                 beta = dr.select(shade, beta * t_air, beta)
@@ -420,7 +465,7 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             # that leave the water downwards) branches over it instead of executing it
             # masked. The light samples are drawn here, outside it, in the original order.
             samples = [sampler.next_2d(shade) for _ in lights]
-            (local, n_rays, nf, ray_r, ray_t, beta_r, beta_t, live_r, live_t, hide_r) = dr.if_stmt(
+            (local, n_rays, nf, ray_r, ray_t, beta_r, beta_t, live_r, live_t, hide_r, att_t) = dr.if_stmt(
                 (si, ray, beta, depth, shade, samples), shade,
                 lambda *args: self._shade(scene, lights, *args),
                 lambda *args: self._no_shade(*args),
@@ -430,18 +475,8 @@ class WhittedIntegrator(mi.SamplingIntegrator):
                 rays += n_rays
 
             if want_aovs:
-                first = primary & hit
-                aov_depth = dr.select(first, si.t, aov_depth)
-                aov_n = dr.select(first, nf, aov_n)
-                is_boat = mi.Bool(False)
-                for ptr in boat_shapes:
-                    is_boat |= si.shape == ptr
-                aov_boat = dr.select(first & is_boat, 1.0, aov_boat)
-                slope = dr.dispatch(dr.select(first, si.bsdf(), mi.BSDFPtr(None)),
-                                    _fetch_slope_variance, si, first)
-                aov_slope = dr.select(first, slope, aov_slope)
-                foam = dr.dispatch(dr.select(first, si.bsdf(), mi.BSDFPtr(None)), _fetch_foam, si, first)
-                aov_foam = dr.select(first, foam, aov_foam)
+                aov_depth, aov_n, aov_boat, aov_slope, aov_foam = _primary_aovs(
+                    si, nf, primary & hit, boat_shapes, aov_depth, aov_n, aov_boat, aov_slope, aov_foam)
 
             m_r = _max3(beta_r)
             m_t = _max3(beta_t)
@@ -458,6 +493,7 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             pend_w = dr.select(park, dr.select(follow_r, beta_t, beta_r), pend_w)
             pend_depth = dr.select(park, depth + 1, pend_depth)
             pend_hide = dr.select(park, ~follow_r & hide_r, pend_hide)
+            pend_att = dr.select(park, dr.select(follow_r, att_t, att), pend_att)
             pend_valid |= park
 
             go_on = live_r | live_t
@@ -469,6 +505,7 @@ class WhittedIntegrator(mi.SamplingIntegrator):
                             dr.select(resume, mi.Ray3f(pend_o, pend_d), ray))
             depth = dr.select(go_on, depth + 1, dr.select(resume, pend_depth, depth))
             hide = dr.select(go_on, follow_r & hide_r, dr.select(resume, pend_hide, hide))
+            att = dr.select(go_on, dr.select(follow_r, att, att_t), dr.select(resume, pend_att, att))
             pend_valid &= ~resume
             primary = mi.Bool(False)
             active = go_on | resume

@@ -32,6 +32,13 @@ Whitted material (:monosp:`whitted_material`)
    - Relative index of refraction n_inside / n_outside (inside = against
      the geometric normal), 1–3. 1 = a thin sheet: transmission goes straight
      through. (Default: 1)
+ * - attenuation
+   - |float|
+   - Beer–Lambert absorption coefficient a (1/m) inside the object, the
+     original's attenuation coefficient, 0–1000. Only read by the
+     integrators: ``whitted`` multiplies a refracted ray's weight by
+     exp(−a·t) over the distance t to its next hit; under ``path`` the scene
+     gives the shape an absorbing interior medium of σ_t = a. (Default: 0)
  * - fresnel
    - |bool|
    - If true, the delta lobes follow the exact dielectric Fresnel equations
@@ -75,6 +82,14 @@ Out-of-range values raise :class:`oceanboat.errors.ParameterError` naming
 ``whitted_material.<name>``; ``mi.load_dict`` re-raises it as a
 ``RuntimeError`` with that text, so scene code validates first
 (:func:`oceanboat.materials.check_material`).
+
+.. tabs::
+
+    .. code-tab:: python
+
+        'type': 'whitted_material',
+        'kd': 0.6, 'ks': 0.2, 'phong_exponent': 40, 'kr': 0.1,
+        'color': {'type': 'rgb', 'value': [0.8, 0.1, 0.1]}
 """
 
 from __future__ import annotations
@@ -88,9 +103,10 @@ from .attributes import ATTRIBUTES
 
 #: Allowed ranges of the scalar parameters (inclusive); the scene model checks the same.
 RANGES = {"ka": (0.0, 1.0), "kd": (0.0, 1.0), "ks": (0.0, 1.0), "phong_exponent": (0.0, 10000.0),
-          "kr": (0.0, 1.0), "kt": (0.0, 1.0), "ior": (1.0, 3.0)}
+          "kr": (0.0, 1.0), "kt": (0.0, 1.0), "ior": (1.0, 3.0),
+          "attenuation": (0.0, 1000.0)}
 DEFAULTS = {"ka": 0.1, "kd": 0.6, "ks": 0.2, "phong_exponent": 40.0, "kr": 0.0, "kt": 0.0,
-            "ior": 1.0}
+            "ior": 1.0, "attenuation": 0.0}
 #: Slack on kd + ks + kr + kt ≤ 1, so that values written with a few decimals pass.
 ENERGY_TOLERANCE = 1e-6
 
@@ -130,6 +146,7 @@ class WhittedMaterial(mi.BSDF):
         self.m_kr = mi.Float(values["kr"])
         self.m_kt = mi.Float(values["kt"])
         self.m_ior = mi.Float(values["ior"])
+        self.m_attenuation = mi.Float(values["attenuation"])
         self.m_color = props.get_texture("color", 0.5)
         self.m_bump = props.get_texture("bump") if "bump" in props else None
         self.m_bump_scale = mi.Float(float(props.get("bump_scale", 1.0)))
@@ -150,11 +167,11 @@ class WhittedMaterial(mi.BSDF):
     def _make_opaque(self):
         # Opaque scalars are kernel inputs, not literals: editing them does not recompile.
         dr.make_opaque(self.m_ka, self.m_kd, self.m_ks, self.m_p, self.m_kr, self.m_kt,
-                       self.m_ior, self.m_bump_scale)
+                       self.m_ior, self.m_attenuation, self.m_bump_scale)
 
     def traverse(self, cb):
         flags = mi.ParamFlags.NonDifferentiable
-        for name in ("ka", "kd", "ks", "kr", "kt", "ior", "bump_scale"):
+        for name in ("ka", "kd", "ks", "kr", "kt", "ior", "attenuation", "bump_scale"):
             cb.put(name, getattr(self, "m_" + name), flags)
         cb.put("phong_exponent", self.m_p, flags)
         cb.put("color", self.m_color, mi.ParamFlags.Differentiable)
@@ -167,7 +184,8 @@ class WhittedMaterial(mi.BSDF):
     def to_string(self):
         return (f"WhittedMaterial[ka={self.m_ka}, kd={self.m_kd}, ks={self.m_ks}, "
                 f"phong_exponent={self.m_p}, kr={self.m_kr}, kt={self.m_kt}, ior={self.m_ior}, "
-                f"fresnel={self.m_fresnel_mode}, color={self.m_color}, bump={self.m_bump}]")
+                f"attenuation={self.m_attenuation}, fresnel={self.m_fresnel_mode}, "
+                f"color={self.m_color}, bump={self.m_bump}]")
 
     # -- shared maths ------------------------------------------------------
 
@@ -343,7 +361,7 @@ class WhittedMaterial(mi.BSDF):
             # Shadow transparency of a Fresnel surface: its transmitted share at normal
             # incidence is about this (Whitted's straight-through shadows, no caustics).
             return mi.Float(dr.maximum(1.0 - self.m_kd - self.m_ks, 0.0))
-        if name in ("ka", "kd", "ks", "kr", "kt", "ior"):
+        if name in ("ka", "kd", "ks", "kr", "kt", "ior", "attenuation"):
             return mi.Float(getattr(self, "m_" + name))
         if name == "color":
             return dr.mean(self.m_color.eval(si, active))

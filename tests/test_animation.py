@@ -277,7 +277,7 @@ def test_cli_writes_n_frames_and_the_mp4(tmp_path):
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert complete_frames(out, 6, (32, 18)) == list(range(6))
-    assert sorted(p.name for p in out.iterdir()) == [f"frame_{i:04d}.png" for i in range(6)]
+    assert sorted(p.name for p in out.iterdir()) == ["animation.json", *(f"frame_{i:04d}.png" for i in range(6))]
     count, _ = imageio_ffmpeg.count_frames_and_secs(str(tmp_path / "anim.mp4"))
     assert count == 6
     assert "6 frame(s) rendered" in done.stdout
@@ -308,7 +308,7 @@ def test_kill_then_resume_finishes_without_touching_complete_frames(mi, tmp_path
     assert resumed.returncode == 0, resumed.stderr
     assert f"{n - len(done_before)} frame(s) rendered, {len(done_before)} already" in resumed.stdout
     assert complete_frames(out, n, (32, 18)) == list(range(n))
-    assert sorted(p.name for p in out.iterdir()) == [f"frame_{i:04d}.png" for i in range(n)]
+    assert sorted(p.name for p in out.iterdir()) == ["animation.json", *(f"frame_{i:04d}.png" for i in range(n))]
     for i, (data, mtime) in before.items():
         assert frame_path(out, i).read_bytes() == data
         assert frame_path(out, i).stat().st_mtime_ns == mtime

@@ -141,7 +141,8 @@ def test_aerial_perspective_picks_the_integrators(mi):
     beta = 3.912 / 25_000.0
     assert ms.integrator_dict(scene, light)["extinction"] == pytest.approx(beta)
     path = ms.integrator_dict(scene.replace("render.integrator", "path"), light)
-    assert path == {"type": "hazy_path", "max_depth": 6, "extinction": pytest.approx(beta)}
+    assert path == {"type": "hazy_path", "max_depth": 6, "extinction": pytest.approx(beta),
+                    "absorbing": False}  # no material with Beer–Lambert attenuation
     clear = default_scene().replace("atmosphere.aerial_perspective", False)
     assert ms.integrator_dict(clear.replace("render.integrator", "path"), light)["type"] == "path"
 

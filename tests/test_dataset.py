@@ -73,13 +73,14 @@ def test_every_mask_is_the_renderers_boat_aov_and_the_bbox_is_tight(small_set):
     checked = 0
     for image_id in coco.getImgIds():
         image_scene_ = image_scene(scene, spec, 11, image_id - 1)[0].replace("render.aovs", True)
-        aov = Renderer(image_scene_).render().layers["boat.Y"] > 0.5
+        layers = Renderer(image_scene_).render().layers
+        aov, ids = layers["boat.Y"] > 0.5, layers["boat_id.Y"]
         annotations = coco.loadAnns(coco.getAnnIds(imgIds=[image_id]))
-        if not annotations:
-            assert not aov.any()
+        union = np.zeros_like(aov)
         for ann in annotations:
             mask = coco.annToMask(ann).astype(bool)
-            assert np.array_equal(mask, aov)
+            assert np.array_equal(mask, ids == ann["instance_id"])
+            union |= mask
             assert ann["bbox"] == an.mask_bbox(mask)
             assert ann["bbox"] == coco_mask.toBbox(coco.annToRLE(ann)).tolist()
             assert ann["area"] == int(mask.sum()) == int(coco_mask.area(coco.annToRLE(ann)))
@@ -87,6 +88,7 @@ def test_every_mask_is_the_renderers_boat_aov_and_the_bbox_is_tight(small_set):
                                        "counts": ann["amodal_segmentation"]["counts"].encode()}).astype(bool)
             assert not (mask & ~amodal).any()
             checked += 1
+        assert np.array_equal(union, aov)
     assert checked >= 2
 
 
@@ -125,6 +127,46 @@ def test_a_folder_with_images_needs_resume_and_resume_redoes_only_the_damaged(sm
     assert result.rendered == [1, 2] and result.kept == [0, 3]
     assert file_paths(copy, 2)["image"].read_bytes() == file_paths(out, 2)["image"].read_bytes()
     assert json.loads((copy / "instances.json").read_text()) == json.loads((out / "instances.json").read_text())
+
+
+#: Three boats in view: boat 1 ahead, two fleet sloops 25–60 m off within ±12° of the view.
+FLEET_VARY = {"fleet.count": {"dist": "choice", "values": [2]},
+              "fleet.range": {"dist": "uniform", "low": 25.0, "high": 60.0},
+              "fleet.bearing": {"dist": "uniform", "low": -12.0, "high": 12.0},
+              "fleet.heading": {"dist": "uniform", "low": 0.0, "high": 360.0},
+              "fleet.sloop.hull_color": {"dist": "uniform", "low": [0.02, 0.02, 0.02], "high": [0.9, 0.9, 0.9]}}
+
+
+def test_several_boats_one_annotation_each_from_the_id_aov(tmp_path):
+    from oceanboat.rendering import Renderer
+
+    scene = tiny(**{"render.width": 128, "render.height": 72, "camera.direction": [0.0, -0.02, -1.0]})
+    spec = parse_vary(FLEET_VARY, scene)
+    out = tmp_path / "fleet"
+    dataset(scene, 3, out, seed=5, vary=spec, exr=False, progress=False)
+    coco = COCO(str(out / "instances.json"))
+    hidden = json.loads((out / "instances.json").read_text())["hidden_annotations"]
+    seen = 0
+    for image_id in coco.getImgIds():
+        shown = image_scene(scene, spec, 5, image_id - 1)[0]
+        assert len(shown.fleet) == 2
+        ids = Renderer(shown.replace("render.aovs", True)).render().layers["boat_id.Y"]
+        anns = coco.loadAnns(coco.getAnnIds(imgIds=[image_id]))
+        numbers = [a["instance_id"] for a in anns] + [a["instance_id"] for a in hidden if a["image_id"] == image_id]
+        assert sorted(numbers) == [1, 2, 3]  # every boat: visible, or hidden with its amodal fields
+        assert all(a["track_id"] == a["instance_id"] for a in anns)
+        total = np.zeros(ids.shape, dtype=int)
+        for ann in anns:
+            mask = coco.annToMask(ann).astype(bool)
+            assert np.array_equal(mask, ids == ann["instance_id"])
+            assert ann["bbox"] == an.mask_bbox(mask) == coco_mask.toBbox(coco.annToRLE(ann)).tolist()
+            amodal = coco_mask.decode({**ann["amodal_segmentation"],
+                                       "counts": ann["amodal_segmentation"]["counts"].encode()}).astype(bool)
+            assert not (mask & ~amodal).any()
+            total += mask
+        assert total.max() <= 1  # disjoint
+        seen = max(seen, len(anns))
+    assert seen >= 2
 
 
 def test_a_boat_outside_the_frame_gets_only_a_hidden_annotation(tmp_path):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -94,14 +95,68 @@ def test_xml_is_well_formed_with_relative_paths(exported):
     assert not list(path.parent.rglob(".*"))
 
 
+def test_the_manifest_says_what_each_file_is_and_holds_the_scene(exported):
+    scene, path = exported
+    manifest = json.loads((path.parent / "manifest.json").read_text())
+    written = {p.relative_to(path.parent).as_posix() for p in path.parent.rglob("*") if p.is_file()}
+    assert set(manifest["files"]) == written  # every file, and only those
+    assert manifest["seed"] == scene.render.seed and manifest["render"] == "sh render.sh"
+    assert manifest["scene"]["render"]["width"] == 128
+    assert manifest["scene"]["water"]["model"] == "noise"
+
+
+def test_render_sh_renders_the_export_with_stock_mitsuba(tmp_path):
+    """The one-line script the export writes, run as a user would (no oceanboat imported)."""
+    import OpenEXR
+
+    scene = apply_overrides(default_scene(), {"render.width": 24, "render.height": 14,
+                                              "render.spp": 1, "render.integrator": "path",
+                                              "render.boat_bsdf": "microfacet"})
+    xml = export.export_scene(scene, tmp_path / "ex")
+    env = {k: v for k, v in os.environ.items() if k != "DRJIT_LIBLLVM_PATH"}
+    done = subprocess.run(["sh", str(xml.parent / "render.sh"), sys.executable], env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    with OpenEXR.File(str(xml.parent / "scene.exr")) as exr:
+        pixels = next(iter(exr.channels().values())).pixels
+    assert pixels.shape[:2] == (14, 24) and np.isfinite(pixels).all() and pixels.mean() > 0
+
+
 def test_stock_mitsuba_renders_the_export_like_oceanboat_path(mi, exported, tmp_path):
     """Fresh interpreter, no oceanboat: mi.load_file + render, then compare within noise."""
+    _assert_agreement(*exported, tmp_path)
+
+
+@pytest.fixture(scope="module")
+def exported_sloop(mi, tmp_path_factory):
+    out = tmp_path_factory.mktemp("export_sloop")
+    scene = apply_overrides(default_scene(), {**SIZE, "boat.model": "sloop"})
+    return scene, export.export_scene(scene, out)
+
+
+def test_stock_mitsuba_renders_the_exported_sloop_like_oceanboat_path(mi, exported_sloop, tmp_path,
+                                                                      monkeypatch):
+    """The sloop on the original's water and sky: only the boat differs from the test above.
+
+    Stock Mitsuba has no ``sailcloth`` (diffuse transmission): the export writes the
+    sails as ``principledthin`` (:func:`oceanboat.materials.sloop_physical_bsdf_dict`,
+    ``stock_only``), and oceanboat's reference here renders that same BSDF; the hull,
+    deck, spars and rigging are stock BSDFs in both (``roughplastic``, ``diffuse``,
+    ``plastic``, ``roughconductor``).
+    """
+    from functools import partial
+
+    monkeypatch.setattr(ms, "boat_bsdfs", partial(ms.boat_bsdfs, stock_only=True))
+    _assert_agreement(*exported_sloop, tmp_path)
+
+
+def _assert_agreement(scene, path, tmp_path):
+    """Stock Mitsuba's render of the export ``path`` agrees with oceanboat's of ``scene``, per region."""
     from oceanboat.comparison import region_masks
     from oceanboat.llvm import find_llvm
     from oceanboat.outputs import display_rgb
     from oceanboat.rendering import Renderer
 
-    scene, path = exported
     result = tmp_path / "stock.npy"
     env = {**os.environ, "DRJIT_LIBLLVM_PATH": str(find_llvm())}
     env.pop("PYTHONPATH", None)
@@ -126,6 +181,7 @@ def test_stock_mitsuba_renders_the_export_like_oceanboat_path(mi, exported, tmp_
         noise = np.abs(shown["a"] - shown["b"])[m].mean()
         difference = np.abs(shown["stock"] - shown["a"])[m].mean()
         slack = SLACK * shown["a"][m].mean()
+        print(f"{name}: difference / noise = {difference / noise:.3f}")  # pytest -s shows the factors
         assert difference <= NOISE_FACTOR * noise + slack, (name, difference, noise)
         assert shown["stock"][m].mean() == pytest.approx(shown["a"][m].mean(), rel=MEAN_RTOL), name
 

@@ -94,9 +94,9 @@ def test_passes_and_bands_render_the_same_picture(mi, monkeypatch, max_lanes):
     scene = apply_overrides(default_scene(), {**TINY, "render.spp": 16,
                                               "camera.direction": [0.0, -0.05, 1.0]})
     whole = Renderer(scene).render().image
-    from oceanboat import rendering as render_module
+    from oceanboat import memory
 
-    monkeypatch.setattr(render_module, "MAX_LANES", max_lanes)
+    monkeypatch.setattr(memory, "MAX_LANES", max_lanes)
     split = Renderer(scene).render().image
     assert split.shape == whole.shape
     # Independent samples: each row's mean agrees within noise (rows keep their place).

@@ -154,7 +154,25 @@ def test_every_bad_parameter_value_is_refused(name, value, capsys, out):
     ("boat.sloop.mass=40000", ["boat.sloop.mass", "1.315e+04"]),   # more than the hull can float
     ("sun.datetime=\"2024-07-15T17:30:00+25:00\"", ["sun.datetime"]),
     ("sun.datetime=\"2024-02-30T17:30:00+03:00\"", ["sun.datetime"]),
+    # A bound the picture cannot fit, even memory-mapped from disk (oceanboat.memory).
+    ("render.memory_limit=0.1", ["render.memory_limit = 0.1", "needs at least"]),
+    ("render.width=16384;render.height=16384;render.memory_limit=1", ["render.memory_limit = 1.0",
+                                                                      "16384×16384"]),
     ("render.width=1e400", ["render.width"]),
+    # A fleet's entries are checked as the boat group, named fleet[i].… (0: the first [[fleet]]).
+    ("fleet=[{heading=1.0}, {heading=2.0}, {heading=400.0}]", ["fleet[2].heading = 400.0", "0 to 360"]),
+    ("fleet=[{model=\"yacht\"}]", ["fleet[0].model", "seed, sloop, mesh"]),
+    ("fleet=[{hull_colour=[1, 0, 0]}]", ["fleet[0].hull_colour: unknown parameter", "fleet[0].hull_color"]),
+    ("fleet=5", ["fleet = 5", "at most 64 tables"]),
+    ("fleet=[5]", ["fleet[0] = 5", "table"]),
+    ("fleet=[" + ", ".join(["{}"] * 65) + "]", ["fleet", "at most 64"]),
+    ("fleet[0].sloop.beam=14.0", ["fleet[0].sloop.beam = 14.0", "1.6 to 4"]),
+    ("fleet[0].sloop.mass=40000", ["fleet[0].sloop.mass", "1.315e+04"]),
+    ("fleet[0].model=mesh", ["fleet[0].mesh", "needs a mesh file"]),
+    ("fleet[1].heading=5", ["fleet[1].heading", "no fleet entry 1", "fleet[0]"]),
+    ("fleet.heading=5", ["fleet: unknown parameter", "did you mean fleet[0]"]),
+    ("boat.model=mesh", ["boat.mesh", "needs a mesh file"]),
+    ("boat.motor_speed=31", ["boat.motor_speed", "0 to 30"]),
     ("render.width=99999999999999999999999", ["render.width"]),
 ])
 def test_structure_and_constraints_are_refused(override, needles, capsys, out):
@@ -175,6 +193,13 @@ def test_the_persistence_message_names_the_real_range(capsys, out):
     err = assert_held(["validate", "--set", "water.model=noise", "--set", "water.persistence=0"],
                       ["water.persistence"], capsys, out)
     assert "from 0.0 to 1.0" not in err and "from 0 to 1" not in err
+
+
+@pytest.mark.parametrize("value", ["-0.5", "31", "nan", "inf", "true", '"2 s"'])
+def test_a_bad_foam_memory_is_refused(value, capsys, out):
+    """water.foam_persistence (the whitecaps' memory, s, 0–30) refuses what is not a time in range."""
+    assert_held(["validate", "--set", "water.model=spectral", "--set", f"water.foam_persistence={value}"],
+                ["water.foam_persistence"], capsys, out)
 
 
 def test_unknown_key_is_not_shown_as_its_own_value(capsys, out):
@@ -470,6 +495,43 @@ def test_damaged_textures_are_refused_at_validation(kind, parameter, capsys, out
     # The textures are the seed boat's (the sloop has its own finishes).
     assert_held(["validate", "--set", "boat.model=seed", "--set", f'{parameter}="{path}"'], [parameter],
                 capsys, out)
+
+
+def _bad_mesh(kind: str, tmp_path: Path) -> tuple[str, bytes]:
+    """A mesh file that is no boat: (name, bytes)."""
+    import numpy as np
+    import trimesh
+
+    box = trimesh.creation.box((1.2, 1.0, 4.0))
+    if kind == "glb_garbage":
+        return "m.glb", b"glTF" + _noise(300)
+    if kind == "obj_text":
+        return "m.obj", b"no mesh here\n"
+    if kind == "ply_empty":
+        return "m.ply", trimesh.Trimesh(box.vertices, np.zeros((0, 3), int)).export(file_type="ply")
+    if kind == "obj_nan":
+        v = box.vertices.copy()
+        v[3, 1] = np.inf
+        return "m.obj", trimesh.Trimesh(v, box.faces, process=False).export(file_type="obj").encode()
+    if kind == "glb_huge":
+        return "m.glb", trimesh.Scene(trimesh.Trimesh(box.vertices * 1e9, box.faces)).export(file_type="glb")
+    if kind == "glb_flat":
+        return "m.glb", trimesh.Scene(trimesh.creation.box((1.2, 1.0, 1e-4))).export(file_type="glb")
+    if kind == "stl_suffix":
+        return "m.stl", box.export(file_type="stl")
+    if kind == "glb_empty_file":
+        return "m.glb", b""
+    raise AssertionError(kind)
+
+
+@pytest.mark.parametrize("where", ["boat", "fleet[0]"])
+@pytest.mark.parametrize("kind", ["glb_garbage", "obj_text", "ply_empty", "obj_nan", "glb_huge", "glb_flat",
+                                  "stl_suffix", "glb_empty_file"])
+def test_bad_mesh_files_are_refused_at_validation(kind, where, capsys, out, tmp_path):
+    name, content = _bad_mesh(kind, tmp_path)
+    path = _file(tmp_path, name, content)
+    assert_held(["validate", "--set", f"{where}.model=mesh", "--set", f'{where}.mesh="{path}"'],
+                [f"{where}.mesh"], capsys, out)
 
 
 @pytest.mark.parametrize("kind, content, needle", [

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import pytest
 
-from oceanboat import rendering
+from oceanboat import memory, rendering
 from oceanboat.cli import main
 
 SETS = ["--set", "render.width=48", "--set", "render.height=27", "--set", "render.spp=2"]
@@ -20,7 +20,7 @@ SETS = ["--set", "render.width=48", "--set", "render.height=27", "--set", "rende
 def four_bands(monkeypatch):
     # Bands of 7 rows (48 × 2 samples each), so the picture has four of them; the
     # workers render each band whole, as this process does.
-    monkeypatch.setattr(rendering, "MAX_LANES", 48 * 2 * 7)
+    monkeypatch.setattr(memory, "MAX_LANES", 48 * 2 * 7)
     return 4
 
 

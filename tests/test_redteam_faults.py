@@ -9,6 +9,7 @@ straight up or down, and the same errors from the Python API.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import resource
@@ -149,6 +150,66 @@ def test_a_lock_of_a_dead_run_does_not_block(tmp_path):
     assert not (tmp_path / ".oceanboat.lock").exists()
 
 
+#: A process id above Linux's largest (pid_max ≤ 2²²): never a running process.
+DEAD_PID = 2**22 + 17
+
+
+@pytest.mark.parametrize("name", ["big.exr", "vk.mp4", "frame_0003.png"])
+def test_temporaries_of_killed_runs_are_removed_by_the_next_write(name, tmp_path):
+    """A SIGKILL leaves ``.<name>.<pid>.<random><suffix>``: the next write of that file removes it."""
+    from oceanboat.outputs import atomic_write_bytes
+
+    suffix = Path(name).suffix
+    stale = tmp_path / f".{name}.{DEAD_PID}.k3j2{suffix}"
+    live = tmp_path / f".{name}.{os.getpid()}.q9w8{suffix}"   # another writer, still running
+    unrelated = tmp_path / f".{name}.notes{suffix}"
+    for path in (stale, live, unrelated):
+        path.write_bytes(b"partial")
+    atomic_write_bytes(tmp_path / name, b"complete")
+    assert not stale.exists() and live.exists() and unrelated.exists()
+    assert (tmp_path / name).read_bytes() == b"complete"
+
+
+def test_ffmpeg_ends_when_its_parent_is_killed(tmp_path):
+    """SIGKILL gives the parent no chance to end ffmpeg: the kernel does (PR_SET_PDEATHSIG).
+
+    A second process holds ffmpeg's input pipe open (as a worker forked by the
+    parent would), so ffmpeg sees no end of input: only the parent's death
+    can stop it.
+    """
+    script = ("import subprocess, sys, time\n"
+              "from pathlib import Path\n"
+              "from oceanboat.video import _start_ffmpeg\n"
+              "encoder = _start_ffmpeg(Path(sys.argv[1]), 32, 18, 24)\n"
+              "holder = subprocess.Popen(['sleep', '60'], pass_fds=(encoder.stdin.fileno(),))\n"
+              "print(encoder.pid, holder.pid, flush=True)\n"
+              "time.sleep(120)\n")
+    parent = subprocess.Popen([sys.executable, "-c", script, str(tmp_path / ".v.mp4.tmp.mp4")],
+                              stdout=subprocess.PIPE, text=True)
+    ffmpeg, holder = map(int, parent.stdout.readline().split())
+    try:
+        assert _alive(ffmpeg)
+        parent.kill()
+        parent.wait()
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and _alive(ffmpeg):
+            time.sleep(0.05)
+        assert not _alive(ffmpeg)
+    finally:
+        for pid in (holder, ffmpeg):
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
+
+
+def _alive(pid: int) -> bool:
+    """True while ``pid`` runs (a zombie waiting for its reaper counts as ended)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[-1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
 def test_a_second_lock_is_refused(tmp_path):
     from oceanboat.frames import FolderLock
 
@@ -180,6 +241,24 @@ def test_resume_refuses_a_changed_scene(tmp_path):
     assert caught.value.key == "resume_other_scene"
     # More frames of the same animation are the same animation.
     assert scene_key(scene.replace("animation.frames", 9)) == scene_key(scene)
+
+
+def test_resume_refuses_another_scene_even_before_its_first_frame(tmp_path):
+    """A run killed before any frame was complete leaves its manifest: it still decides."""
+    import json
+
+    from oceanboat.frames import MANIFEST, pending_frames, scene_key, write_manifest
+
+    scene = apply_overrides(default_scene(), {**SMALL, "animation.frames": 3})
+    write_manifest(tmp_path, scene, scene_key(scene))
+    manifest = json.loads((tmp_path / MANIFEST).read_text())
+    assert manifest["seed"] == scene.render.seed and manifest["frames"] == 3
+    assert manifest["scene"]["wind"]["speed"] == scene.wind.speed
+    assert pending_frames(tmp_path, 3, (32, 18), resume=True, key=scene_key(scene)) == [0, 1, 2]
+    other = scene.replace("render.seed", 5)
+    with pytest.raises(OceanboatError) as caught:
+        pending_frames(tmp_path, 3, (32, 18), resume=True, key=scene_key(other))
+    assert caught.value.key == "resume_other_scene"
 
 
 # ---------------------------------------------------------- export, metadata

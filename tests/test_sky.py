@@ -3,7 +3,8 @@
 References no one here wrote:
 
 * Mitsuba's own ``sunsky`` plugin (Hosek & Wilkie 2012), evaluated directly
-  in each direction, against the baked map as Mitsuba's ``envmap`` returns it.
+  in each direction, against the baked sky as the renderer returns it (the
+  ``sky_map`` emitter: the map and its horizon band).
 * The U.S. Naval Observatory's illuminance model (Janiczek & DeYoung 1987,
   USNO Circular 171): the sky term, and the commonly quoted 3.4 lx at the end
   of civil twilight (sun at −6°).
@@ -26,6 +27,12 @@ from oceanboat.sun import sun_rgb_irradiance
 LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 #: Largest relative difference, per direction and channel, of the baked map from sunsky.
 MAP_TOLERANCE = 0.02
+#: A channel weaker than this fraction of its direction's brightest is held to
+#: MAP_TOLERANCE of that fraction of the brightest instead (an absolute floor,
+#: 0.2 % of the brightest channel): with the sun at 1°, sunsky's blue crosses
+#: zero a few hundredths of a degree above the horizon (below that it is
+#: negative, which the map clamps to 0), where no relative bound can hold.
+WEAK_CHANNEL = 0.1
 
 
 def _sun(elevation_deg: float) -> np.ndarray:
@@ -52,30 +59,46 @@ def _eval(mi, emitter, d):
     return np.stack([np.array(values[i]) for i in range(3)], axis=-1)
 
 
-@pytest.mark.parametrize("elevation", [1.0, 10.0, 45.0, 80.0])
-def test_baked_map_agrees_with_sunsky_in_every_direction(mi, rng, elevation):
-    """envmap(baked map) vs sunsky.eval · scale, 20 000 random directions 1° to 90° up."""
-    scene = default_scene().replace("sky.model", "sunsky")
-    light = _lighting_with_sun_at(mi, scene, elevation)
-    env = mi.load_dict({"type": "envmap", "bitmap": mi.Bitmap(light.environment)})
-    d = rng.normal(size=(20000, 3))
+def _upper_hemisphere(rng, n=40000):
+    """Random directions 0° to 90° up: half uniform on the hemisphere, half within 2° of the horizon."""
+    d = rng.normal(size=(n // 2, 3))
     d /= np.linalg.norm(d, axis=1, keepdims=True)
     d[:, 1] = np.abs(d[:, 1])
-    d = d[d[:, 1] > math.sin(math.radians(1.0))]
+    e = np.radians(rng.uniform(0.0, 2.0, n // 2))
+    e[: n // 8] = np.radians(10.0 ** rng.uniform(-6.0, -1.0, n // 8))  # down to 1e-6° up
+    az = rng.uniform(0.0, 2.0 * np.pi, n // 2)
+    near = np.stack([np.cos(e) * np.sin(az), np.sin(e), np.cos(e) * np.cos(az)], axis=1)
+    return np.concatenate([d, near])
+
+
+@pytest.mark.parametrize("elevation", [1.0, 10.0, 45.0, 80.0])
+def test_baked_map_agrees_with_sunsky_in_every_direction(mi, rng, elevation):
+    """The sky as the renderer sees it (``sky_map``: the map and its horizon band) vs sunsky.eval · scale.
+
+    40 000 random directions from the horizon (1e-6° up) to the zenith, half of
+    them within 2° of the horizon, the sun's disc (0.3°) left out.
+    """
+    scene = default_scene().replace("sky.model", "sunsky")
+    light = _lighting_with_sun_at(mi, scene, elevation)
+    env = mi.load_dict(ms.sky_dict(mi, light))
     sun = _sun(elevation)
+    d = _upper_hemisphere(rng)
+    d = d[(d[:, 1] > 0.0) & (d @ sun < math.cos(math.radians(0.3)))]
     sky_only, sun_only = ms._sunsky_emitters(mi, sun, ms.sky_turbidity(scene))
     radiance = ms.sun_radiance(sun_rgb_irradiance(elevation), light.sun_angular_radius)
     reference = _eval(mi, sky_only, ms._to_sunsky_frame(d)) * ms.sunsky_scale(
         mi, sun_only, sun, radiance)
+    reference = np.maximum(reference, 0.0)  # the map holds no negative radiance
     baked = _eval(mi, env, d)
-    assert np.all(np.abs(baked - reference) <= MAP_TOLERANCE * reference)
+    floor = WEAK_CHANNEL * reference.max(axis=1, keepdims=True)
+    assert np.all(np.abs(baked - reference) <= MAP_TOLERANCE * np.maximum(reference, floor))
 
 
 def _mean_sky(light, sun):
     """Mean upper-hemisphere radiance (solid-angle weighted), the sun's 1° excluded."""
     d = skymod.envmap_directions(*skymod.ENVMAP_SIZE)
     keep = (d[..., 1] > 0) & (d @ sun < math.cos(math.radians(1.0)))
-    theta = np.pi * (np.arange(d.shape[0]) + 0.5) / d.shape[0]
+    theta = np.pi * np.arange(d.shape[0]) / (d.shape[0] - 1)  # envmap rows (oceanboat.sky)
     w = np.broadcast_to(np.sin(theta)[:, None], d.shape[:2])[keep]
     return float((light.environment[keep] @ LUMINANCE * w).sum() / w.sum())
 

@@ -323,3 +323,13 @@ def test_sailcloth_eval_is_lambert_on_both_sides(mi):
 def test_sailcloth_refuses_more_than_all_the_light(mi):
     with pytest.raises(RuntimeError, match="sailcloth"):
         mi.load_dict({"type": "sailcloth", "reflectance": 0.8, "transmittance": 0.3})
+
+
+def test_the_wires_are_cut_into_short_closed_pieces():
+    """Each stay is a string of tubes ≤ WIRE_PIECE × L long (small BVH boxes), still one closed surface."""
+    p = default_scene().boat.sloop
+    rigging = sloop.build_sloop(p).rigging
+    along = rigging.edges_unique_length
+    assert along.max() <= sloop.WIRE_PIECE * p.length + 1e-9
+    assert rigging.is_watertight and rigging.is_winding_consistent and rigging.volume > 0
+    assert rigging.metadata["wires"] == 8 and len(rigging.faces) > 8 * 12

@@ -261,28 +261,29 @@ def test_no_mitsuba_import():
 GOOD_TIME = dt.datetime(2024, 6, 21, 12, 0, tzinfo=dt.UTC)
 
 
-@pytest.mark.parametrize(("when", "latitude", "longitude", "kwargs", "parameter", "key"), [
-    (dt.datetime(2024, 6, 21, 12, 0), 48.0, 16.0, {}, "sun.datetime", "datetime_naive"),
-    ("2024-06-21T12:00:00+02:00", 48.0, 16.0, {}, "sun.datetime", "datetime"),
-    (GOOD_TIME, 90.5, 16.0, {}, "sun.latitude", "number_range"),
-    (GOOD_TIME, float("nan"), 16.0, {}, "sun.latitude", "number_range"),
-    (GOOD_TIME, 48.0, -180.01, {}, "sun.longitude", "number_range"),
-    (GOOD_TIME, 48.0, "east", {}, "sun.longitude", "number"),
-    (GOOD_TIME, 48.0, 16.0, {"model": "noaa"}, "sun.model", "choice"),
-    (GOOD_TIME, 48.0, 16.0, {"rotation_deg": float("inf")}, "sun.rotation", "finite_number"),
+# The sun's functions are a lower layer (SPEC §20): a plain ValueError naming their own
+# argument; `oceanboat sun` and the scene's boundary name the parameters (tests/test_redteam.py).
+@pytest.mark.parametrize(("when", "latitude", "longitude", "kwargs", "argument"), [
+    (dt.datetime(2024, 6, 21, 12, 0), 48.0, 16.0, {}, "when"),
+    ("2024-06-21T12:00:00+02:00", 48.0, 16.0, {}, "when"),
+    (GOOD_TIME, 90.5, 16.0, {}, "latitude_deg"),
+    (GOOD_TIME, float("nan"), 16.0, {}, "latitude_deg"),
+    (GOOD_TIME, 48.0, -180.01, {}, "longitude_deg"),
+    (GOOD_TIME, 48.0, "east", {}, "longitude_deg"),
+    (GOOD_TIME, 48.0, 16.0, {"model": "noaa"}, "model"),
+    (GOOD_TIME, 48.0, 16.0, {"rotation_deg": float("inf")}, "rotation_deg"),
 ])
-def test_bad_input_is_refused(when, latitude, longitude, kwargs, parameter, key):
-    with pytest.raises(ParameterError) as caught:
+def test_bad_input_is_refused(when, latitude, longitude, kwargs, argument):
+    with pytest.raises(ValueError) as caught:
         sun_position(when, latitude, longitude, **kwargs)
-    assert caught.value.parameter == parameter
-    assert caught.value.reason_key == key
-    assert parameter in caught.value.message("ru")
+    assert not isinstance(caught.value, ParameterError)
+    assert str(caught.value).startswith(argument)
 
 
 def test_naive_datetime_message_gives_an_example():
-    with pytest.raises(ParameterError) as caught:
+    with pytest.raises(ValueError) as caught:
         sun_position(dt.datetime(2024, 6, 21, 12, 0), 48.0, 16.0)
-    assert DATETIME_EXAMPLE in str(caught.value)
+    assert DATETIME_EXAMPLE in str(caught.value) and "UTC offset" in str(caught.value)
 
 
 # ---------------------------------------------------------------------------
@@ -328,7 +329,7 @@ def test_rgb_white_at_zenith_and_redder_when_low():
     assert all(a > b for a, b in zip(ratios, ratios[1:], strict=False))
     assert ratios[-1] < 0.1  # a low sun is orange-red
     assert np.all(sun_rgb_irradiance(-2.0) == 0.0)
-    with pytest.raises(ParameterError):
+    with pytest.raises(ValueError, match="^intensity"):
         sun_rgb_irradiance(30.0, intensity=-1.0)
 
 
@@ -337,9 +338,9 @@ def test_angular_radius():
     # The sun's mean semi-diameter, 959.63″ (Astronomical Almanac), to 1″.
     assert sun_angular_radius_deg() * 3600.0 == pytest.approx(959.63, abs=1.0)
     assert sun_angular_radius_deg(10.0, 1.0) == pytest.approx(math.degrees(math.asin(0.1)))
-    with pytest.raises(ParameterError):
+    with pytest.raises(ValueError, match="^radius_m"):
         sun_angular_radius_deg(1.0, 2.0)
-    with pytest.raises(ParameterError):
+    with pytest.raises(ValueError, match="^radius_m"):
         sun_angular_radius_deg(1.0e11, 0.0)
 
 

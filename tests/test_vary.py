@@ -67,6 +67,8 @@ def test_choice_weights_are_followed(base):
 
 def test_default_vary_names_only_table_parameters_and_its_draws_validate(base):
     names = {row["name"] for row in describe_parameters()} | {"camera.pitch", "camera.roll", "camera.yaw"}
+    names |= {"fleet." + n.removeprefix("boat.") for n in names if n.startswith("boat.")}
+    names |= {"fleet.count", "fleet.range", "fleet.bearing", "boat.range", "boat.bearing"}
     spec = default_vary(base)
     assert {d.name for d in spec.distributions} <= names
     assert {"wind.speed", "camera.fov", "camera.pitch", "camera.roll", "boat.position", "boat.heading",
@@ -109,6 +111,26 @@ def test_camera_pitch_and_roll_turn_the_view(base, pitch, roll):
      "camera.position.high", "from"),
     ({"camera.pitch": {"dist": "uniform", "low": -95, "high": 0}}, "camera.pitch.low", "from -89 to 89"),
     ({"sun.datetime": {"dist": "uniform", "low": "noon", "high": "evening"}}, "sun.datetime.low", "ISO 8601"),
+    # Several boats: fleet.count, fleet.<boat key>, the derived range and bearing.
+    ({"fleet.hedding": {"dist": "uniform", "low": 0, "high": 1}}, "fleet.hedding", "did you mean fleet.heading"),
+    ({"fleet.sloop.hul_color": {"dist": "uniform", "low": [0, 0, 0], "high": [1, 1, 1]}},
+     "fleet.sloop.hul_color", "did you mean fleet.sloop.hull_color"),
+    ({"fleet.heading": {"dist": "uniform", "low": 0, "high": 400}}, "fleet.heading.high", "from 0 to 360"),
+    ({"fleet.count": {"dist": "uniform", "low": 0, "high": 65}}, "fleet.count.high", "from 0 to 64"),
+    ({"fleet.count": {"dist": "uniform", "low": 3, "high": 1}}, "fleet.count.low", "must not exceed"),
+    ({"fleet.count": {"dist": "choice", "values": [1, 2.5]}}, "fleet.count.values", "integer"),
+    ({"fleet.count": {"dist": "uniform", "low": 1}}, "fleet.count.high", "missing"),
+    ({"fleet.range": {"dist": "uniform", "relative": True, "low": 0, "high": 5}}, "fleet.range.relative",
+     "leave out relative"),
+    ({"fleet.range": {"dist": "uniform", "low": 10, "high": 50},
+      "fleet.position": {"dist": "uniform", "low": [0, 0], "high": [1, 1]}}, "fleet.range", "not both"),
+    ({"boat.bearing": {"dist": "uniform", "low": -5, "high": 5},
+      "boat.position": {"dist": "uniform", "low": [0, 0], "high": [1, 1]}}, "boat.bearing", "not both"),
+    ({"fleet.bearing": {"dist": "uniform", "low": -200, "high": 5}}, "fleet.bearing.low", "from -180 to 180"),
+    ({"fleet.range": {"dist": "normal", "mean": 30, "std": -1}}, "fleet.range.std", "number"),
+    ({"fleet.model": {"dist": "choice", "values": ["yacht"]}}, "fleet.model.values", "seed, sloop"),
+    ({"fleet": {"dist": "uniform", "low": 0, "high": 5}}, "fleet", "table"),
+    ({"fleet.sloop": {"dist": "uniform", "low": 0, "high": 5}}, "fleet.sloop", "table"),
 ])
 def test_bad_vary_names_the_key(base, table, parameter, words):
     with pytest.raises(ParameterError) as error:
@@ -133,4 +155,76 @@ def test_cli_bad_vary_exit_2_names_the_key_and_writes_nothing(tmp_path):
                            "--vary", str(vary)], capture_output=True, text=True, timeout=120)
     assert done.returncode == 2
     assert "boat.heading.high = 400" in done.stderr and "Traceback" not in done.stderr
+    assert not out.exists()
+
+
+FLEET = {"fleet.count": {"dist": "uniform", "low": 1, "high": 3},
+         "fleet.range": {"dist": "uniform", "low": 30.0, "high": 90.0},
+         "fleet.bearing": {"dist": "uniform", "low": -10.0, "high": 10.0},
+         "fleet.heading": {"dist": "uniform", "low": 0.0, "high": 360.0},
+         "fleet.model": {"dist": "choice", "values": ["seed", "sloop"]},
+         "fleet.sloop.hull_color": {"dist": "uniform", "low": [0.0, 0.0, 0.0], "high": [1.0, 1.0, 1.0]}}
+
+
+def _bearing(scene, position):
+    """Bearing [deg] of a boat at ``position`` [x, z] from the camera's view, clockwise seen from above."""
+    from oceanboat.mitsuba_scene import camera_frame
+
+    _, _, forward = camera_frame(scene)
+    f = np.array([forward[0], forward[2]]) / np.hypot(forward[0], forward[2])
+    d = np.asarray(position) - np.array([scene.camera.position[0], scene.camera.position[2]])
+    return math.degrees(math.atan2(f[0] * d[1] - f[1] * d[0], f @ d)), float(np.hypot(*d))
+
+
+def test_fleet_draws_count_models_places_and_streams(base):
+    spec = parse_vary(FLEET, base)
+    counts = set()
+    for index in range(24):
+        draws = draw_overrides(spec, base, 2, index)
+        assert draws == draw_overrides(spec, base, 2, index)
+        scene = apply_draws(base, draws)
+        assert len(scene.fleet) == draws["fleet.count"] and 1 <= len(scene.fleet) <= 3
+        counts.add(len(scene.fleet))
+        boats = [scene.boat, *scene.fleet]
+        for i, entry in enumerate(scene.fleet):
+            assert entry.model == draws[f"fleet[{i}].model"] and entry.heading == draws[f"fleet[{i}].heading"]
+            assert list(entry.sloop.hull_color) == draws[f"fleet[{i}].sloop.hull_color"]
+            bearing, distance = _bearing(scene, entry.position)
+            assert bearing == pytest.approx(draws[f"fleet[{i}].bearing"], abs=1e-6)
+            assert distance >= draws[f"fleet[{i}].range"] - 1e-6  # moved out only to keep clear
+            for other in boats[: i + 1]:  # clear of the earlier boats
+                gap = np.hypot(*(np.subtract(entry.position, other.position)))
+                assert gap >= 1.5 * max(entry.length, other.length) - 1e-6
+    assert counts == {1, 2, 3}
+    # Each entry has its own stream: fewer boats leave the others' draws as they were.
+    fewer = parse_vary({**FLEET, "fleet.count": {"dist": "choice", "values": [1]}}, base)
+    assert draw_overrides(fewer, base, 2, 5)["fleet[0].heading"] == draw_overrides(spec, base, 2, 5)["fleet[0].heading"]
+
+
+def test_the_default_vary_can_yield_several_boats_in_view(base):
+    spec = default_vary(base)
+    counts = []
+    for index in range(20):
+        scene = apply_draws(base, draw_overrides(spec, base, 0, index))
+        counts.append(len(scene.fleet))
+        for entry in scene.fleet:
+            bearing, distance = _bearing(scene, entry.position)
+            assert abs(bearing) <= 15.0 + 1e-6 and distance >= 20.0 - 1e-6
+    assert max(counts) == 2 and min(counts) == 0
+
+
+def test_vary_and_scene_agree_on_the_most_fleet_entries():
+    from oceanboat import scene, vary
+
+    assert vary.MAX_FLEET == scene.MAX_FLEET
+
+
+def test_cli_bad_fleet_vary_exit_2_and_writes_nothing(tmp_path):
+    vary = tmp_path / "vary.toml"
+    vary.write_text('[fleet.count]\ndist = "uniform"\nlow = 0\nhigh = 99\n')
+    out = tmp_path / "ds"
+    done = subprocess.run([sys.executable, "-m", "oceanboat", "dataset", "-n", "2", "-o", str(out),
+                           "--vary", str(vary)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2
+    assert "fleet.count.high = 99" in done.stderr and "Traceback" not in done.stderr
     assert not out.exists()

@@ -318,41 +318,46 @@ def test_trajectory_one_frame():
 
 # ------------------------------------------------------------- validation
 
+# The motion functions are a lower layer (SPEC §20): they raise plain ValueError naming
+# their own arguments; the scene's boundary names the scene keys.
+
 @pytest.mark.parametrize("dt", [0.0, -1.0, float("nan"), float("inf"), "1", True])
 def test_bad_dt(dt):
-    with pytest.raises(ParameterError) as caught:
+    with pytest.raises(ValueError, match="^dt must be") as caught:
         step(BoatState((0.0, 0.0), 0.0), wind_speed=5.0, wind_from_deg=0.0, dt=dt)
-    assert caught.value.parameter == "animation.dt"
+    assert not isinstance(caught.value, ParameterError)
 
 
 @pytest.mark.parametrize("frames", [0, -3, 2.5, 3.0, "10", True, None])
 def test_bad_frames(frames):
-    with pytest.raises(ParameterError) as caught:
+    with pytest.raises(ValueError, match="^n_frames must be an integer"):
         trajectory(BoatState((0.0, 0.0), 0.0), frames, 1.0, wind_speed=5.0, wind_from_deg=0.0)
-    assert caught.value.parameter == "animation.frames"
 
 
 @pytest.mark.parametrize("model", ["Polar", "vpp", "", None])
 def test_bad_model(model):
-    with pytest.raises(ParameterError) as caught:
+    with pytest.raises(ValueError, match="^model must be one of"):
         step(BoatState((0.0, 0.0), 0.0), wind_speed=5.0, wind_from_deg=0.0, dt=1.0, model=model)
-    assert caught.value.parameter == "animation.motion"
 
 
-@pytest.mark.parametrize("kwargs, parameter", [
-    (dict(wind_speed=-1.0), "wind.speed"),
-    (dict(wind_speed=41.0), "wind.speed"),
-    (dict(wind_speed=float("nan")), "wind.speed"),
-    (dict(wind_from_deg=float("inf")), "wind.direction"),
-    (dict(boat_length=0.0), "boat.length"),
-    (dict(polar=42), "animation.polar"),
+@pytest.mark.parametrize("kwargs, argument", [
+    (dict(wind_speed=-1.0), "wind_speed"),
+    (dict(wind_speed=float("nan")), "wind_speed"),
+    (dict(wind_from_deg=float("inf")), "wind_from_deg"),
+    (dict(boat_length=0.0), "boat_length"),
+    (dict(polar=42), "polar"),
 ])
-def test_bad_inputs_named(kwargs, parameter):
+def test_bad_inputs_named(kwargs, argument):
     args = dict(wind_speed=5.0, wind_from_deg=0.0, boat_length=6.0)
     args.update(kwargs)
-    with pytest.raises(ParameterError) as caught:
+    with pytest.raises(ValueError, match=f"^{argument} must") as caught:
         boat_speed(90.0, **args)
-    assert caught.value.parameter == parameter
+    assert not isinstance(caught.value, ParameterError)
+
+
+def test_the_table_not_the_motion_model_caps_the_wind():
+    """41 m/s is past the scene's range (the table refuses it) but not the model's contract."""
+    assert boat_speed(90.0, wind_speed=41.0, wind_from_deg=0.0, boat_length=6.0) > 0.0
 
 
 def test_generic_polar_shape():

@@ -49,7 +49,7 @@ def mean_sky(mi, elevation: float) -> float:
         light = ms.lighting(default_scene().replace("sky.model", "sunsky"), mi)
     d = skymod.envmap_directions(*skymod.ENVMAP_SIZE)
     keep = (d[..., 1] > 0) & (d @ sun < math.cos(math.radians(1.0)))
-    theta = np.pi * (np.arange(d.shape[0]) + 0.5) / d.shape[0]
+    theta = np.pi * np.arange(d.shape[0]) / (d.shape[0] - 1)  # envmap rows (oceanboat.sky)
     w = np.broadcast_to(np.sin(theta)[:, None], d.shape[:2])[keep]
     return float((light.environment[keep] @ LUMINANCE * w).sum() / w.sum())
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from oceanboat.sea import foam
 from oceanboat.sea import mesh as sea_mesh
 from oceanboat.sea.spectrum import SeaState, cox_munk_slope_variance
 from oceanboat.sea.waves import CASCADE_RATIO, Ocean, bilinear
@@ -90,7 +91,8 @@ class SeaFrame:
     origin : (float, float)
         World (x, z) [m] of the texture coordinates' zero.
     fields : list of (N, N, 4) float32
-        Per cascade: ∂η/∂x, ∂η/∂z, λ∂D_x/∂x, λ∂D_z/∂z.
+        Per cascade: ∂η/∂x, ∂η/∂z, λ∇·D̃ (the whitecaps' past-averaged squeeze,
+        :func:`oceanboat.sea.foam.memory_fields`; 0 on the cascades that make no whitecaps), 0.
     wake : (V, 3) float32
         The boat's wake slopes and foam trail (∂h/∂x, foam 0–1, ∂h/∂z) at the vertices (the
         mesh attribute ``vertex_wake``: the BSDF adds the slopes to its normal map and the
@@ -105,9 +107,11 @@ class SeaFrame:
     wake: np.ndarray
 
 
-def sea_frame(ocean: Ocean, camera_position, t: float) -> SeaFrame:
-    """The displaced mesh and the slope fields of ``ocean`` at time ``t`` [s] around a camera.
+def sea_frame(ocean: Ocean, camera_position, t: float,
+              foam_memory: float = foam.DEFAULT_MEMORY) -> SeaFrame:
+    """The displaced mesh and the slope and foam fields of ``ocean`` at time ``t`` [s] around a camera.
 
+    ``foam_memory``: the whitecaps' memory T [s] (``water.foam_persistence``; 0: no foam field).
     Without the boat's wake (``wake`` all zeros): :func:`oceanboat.sea.wake.with_wake` adds it.
     """
     cx, cy, cz = (float(c) for c in camera_position)
@@ -128,45 +132,27 @@ def sea_frame(ocean: Ocean, camera_position, t: float) -> SeaFrame:
                                  displacement[:, 1] - sea_mesh.earth_drop(grid.radii),
                                  z + displacement[:, 2]])
     return SeaFrame(positions.astype(np.float32), grid.offsets.astype(np.float32), grid.faces,
-                    (cx, cz), [np.ascontiguousarray(f[..., :4]) for f in fields],
+                    (cx, cz), _texture_fields(ocean, fields, t, foam_memory),
                     np.zeros((len(x), 3), dtype=np.float32))
+
+
+def _texture_fields(ocean: Ocean, fields, t: float, foam_memory: float) -> list[np.ndarray]:
+    """The BSDF's textures: the slopes of ``fields`` and the whitecaps' squeeze (channel 2)."""
+    squeeze = foam.memory_fields(ocean, float(t), foam_memory) if foam_memory > 0 else ()
+    result = []
+    for c, f in enumerate(fields):
+        texture = np.zeros((*f.shape[:2], 4), dtype=np.float32)
+        texture[..., :2] = f[..., :2]
+        if c < len(squeeze):
+            texture[..., 2] = squeeze[c]
+        result.append(texture)
+    return result
 
 
 def _k_mid(cascade) -> float:
     """Mid-band wavenumber [rad/m] of a cascade (geometric mean; band 0 from its top)."""
     low = cascade.k_low if cascade.k_low > 0 else cascade.k_high / CASCADE_RATIO
     return math.sqrt(low * cascade.k_high)
-
-
-#: Lagrangian points sampled to calibrate the whitecap threshold, and their seed.
-FOAM_SAMPLES = 200_000
-
-
-@functools.lru_cache(maxsize=8)
-def _kernel_foam_threshold(ocean: Ocean) -> float:
-    """The Jacobian J_T below which the ``spectral_water`` kernel draws foam, for Monahan's coverage.
-
-    The kernel sees J ≈ (1 + Σ λ∂D_x/∂x)(1 + Σ λ∂D_z/∂z) (its slope textures carry
-    no cross term λ∂D_x/∂z); J_T is the quantile of that very quantity, over
-    random points of the sea at t = 0, at the fraction W = 3.84·10⁻⁶ U₁₀^3.41 of
-    Monahan & O'Muircheartaigh (1980). So the drawn coverage is Monahan's by
-    construction, as measured on this sea.
-    """
-    from oceanboat.sea.foam import monahan_fraction, u10_of
-
-    target = float(monahan_fraction(u10_of(ocean)))
-    if target <= 0.0:
-        return -math.inf
-    rng = np.random.default_rng(np.random.SeedSequence([ocean.seed, 0xF0A]))
-    x, z = (rng.random((2, FOAM_SAMPLES)) * ocean.cascades[0].size)
-    fields = ocean.fields(0.0)
-    a = np.zeros(FOAM_SAMPLES)
-    b = np.zeros(FOAM_SAMPLES)
-    for cascade, f in zip(ocean.cascades, fields, strict=True):
-        values = bilinear(f[..., [2, 3]], x / cascade.size, z / cascade.size)
-        a += values[:, 0]
-        b += values[:, 1]
-    return float(np.quantile((1.0 + a) * (1.0 + b), min(target, 1.0)))
 
 
 def bsdf_parameters(scene, ocean: Ocean, origin) -> dict:
@@ -185,7 +171,10 @@ def bsdf_parameters(scene, ocean: Ocean, origin) -> dict:
         "camera_x": float(scene.camera.position[0]),
         "camera_y": float(scene.camera.position[1]),
         "camera_z": float(scene.camera.position[2]),
-        "foam_threshold": _kernel_foam_threshold(ocean) if w.foam else -1.0e9,
+        # Foam where J_T = 1 + Σ channel 2 < 1 − A_thr/T (oceanboat.sea.foam: one threshold).
+        "foam_threshold": (foam.jacobian_threshold(w.foam_persistence)
+                           if w.foam and w.foam_persistence > 0 else -1.0e9),
+        "foam_edge": foam.EDGE,
     }
     for c, cascade in enumerate(ocean.cascades):
         result[f"size_{c}"] = cascade.size

@@ -196,13 +196,21 @@ class Ocean:
 
     # -- synthesis ---------------------------------------------------------------
 
-    def spectra(self, t: float) -> list[np.ndarray]:
-        """h(k, t) of every cascade, (N, N) complex, in numpy's FFT order."""
+    def spectra(self, t: float, memory: float = 0.0) -> list[np.ndarray]:
+        """h(k, t) of every cascade, (N, N) complex, in numpy's FFT order.
+
+        With ``memory`` T > 0 [s], the field's past average ∫₀^∞ h(k, t − s) e^{−s/T} ds/T
+        instead, in closed form: the wave travelling as e^{∓iωt} is divided by 1 ∓ iωT.
+        """
         result = []
         for h0, omega in zip(self._h0, self._omega, strict=True):
             minus = np.conj(np.roll(np.flip(h0, axis=(0, 1)), 1, axis=(0, 1)))  # conj(h0(−k))
             phase = np.exp(-1j * omega * t)
-            result.append(h0 * phase + minus * np.conj(phase))
+            if memory > 0.0:
+                result.append(h0 * phase / (1.0 - 1j * omega * memory)
+                              + minus * np.conj(phase) / (1.0 + 1j * omega * memory))
+            else:
+                result.append(h0 * phase + minus * np.conj(phase))
         return result
 
     def fields(self, t: float = 0.0) -> list[np.ndarray]:

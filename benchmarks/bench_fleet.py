@@ -1,0 +1,82 @@
+"""Benchmark: a fleet of 20 sloops against one, at 1280×720×16 spp (SPEC §17, issue 12).
+
+The one-boat scene is the default scene's sloop on the spectral sea, seen from
+:data:`CAMERA`; the fleet scene adds 19 ``[[fleet]]`` entries of the same sloop on
+the same heading (so all 19 share one Mitsuba shapegroup, instanced), on a grid
+ahead of the camera at 40–150 m. Each scene is built (``Renderer``: the sea, the
+meshes, ``mi.load_dict``) and rendered once to compile its kernels, then rendered
+``--repeat`` times; the best render time counts. Reported: build and render
+seconds of each, and the ratios fleet / one (target: total ≤ 1.5).
+
+Usage::
+
+    python benchmarks/bench_fleet.py [--width 1280 --height 720 --spp 16 --repeat 1]
+                                     [-o fleet_bench.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+
+#: Where the camera stands and looks (world frame, m).
+CAMERA = {"position": [-40.0, 4.0, 0.0], "target": [40.0, 1.0, 0.0], "fov": 60.0}
+#: The fleet's grid ahead of the camera: rows along x (north), columns along z (east) [m].
+ROWS, COLUMNS = (10.0, 40.0, 70.0, 100.0), (-60.0, -30.0, 0.0, 30.0, 60.0)
+
+
+def scenes(width: int, height: int, spp: int):
+    """(one boat, twenty boats) as validated scenes."""
+    from oceanboat.scene import scene_from_dict
+
+    base = {"render": {"width": width, "height": height, "spp": spp}, "camera": CAMERA,
+            "boat": {"model": "sloop", "heading": 30.0, "position": [-15.0, 0.0]}}
+    places = [[x, z] for x in ROWS for z in COLUMNS][:19]
+    fleet = [{"model": "sloop", "heading": 30.0, "position": p} for p in places]
+    return scene_from_dict(base), scene_from_dict({**base, "fleet": fleet})
+
+
+def measure(scene, repeat: int) -> dict:
+    from oceanboat.rendering import Renderer
+
+    start = time.perf_counter()
+    renderer = Renderer(scene)
+    build = time.perf_counter() - start
+    start = time.perf_counter()
+    renderer.render()  # compiles the kernels
+    first = time.perf_counter() - start
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        renderer.render()
+        times.append(time.perf_counter() - start)
+    return {"boats": 1 + len(scene.fleet), "build_s": build, "first_render_s": first,
+            "render_s": min(times), "total_s": build + first}
+
+
+def main(argv=None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--width", type=int, default=1280)
+    parser.add_argument("--height", type=int, default=720)
+    parser.add_argument("--spp", type=int, default=16)
+    parser.add_argument("--repeat", type=int, default=1)
+    parser.add_argument("-o", "--output", default=None)
+    args = parser.parse_args(argv)
+    one, fleet = scenes(args.width, args.height, args.spp)
+    results = {"size": [args.width, args.height, args.spp], "cpu": platform.processor() or platform.machine(),
+               "cores": os.cpu_count(), "one": measure(one, args.repeat), "fleet": measure(fleet, args.repeat)}
+    for key in ("build_s", "render_s", "total_s"):
+        results[f"ratio_{key.removesuffix('_s')}"] = results["fleet"][key] / results["one"][key]
+    text = json.dumps(results, indent=2)
+    if args.output:
+        with open(args.output, "w", encoding="utf-8") as handle:
+            handle.write(text + "\n")
+    print(text)  # noqa: T201
+    return results
+
+
+if __name__ == "__main__":
+    main()
