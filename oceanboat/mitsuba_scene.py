@@ -317,9 +317,10 @@ def _spectral_sea(scene: Scene):
     frame = surface.sea_frame(ocean, scene.camera.position, scene.water.time,
                               scene.water.foam_persistence if scene.water.foam else 0.0)
     if scene.water.wake:
-        from oceanboat.sea.wake import track_for, with_wake
+        from oceanboat.sea.wake import tracks_for, with_wake
 
-        frame = with_wake(frame, scene.water.time, track_for(scene), foam=scene.water.foam)
+        for track in tracks_for(scene):  # every sailing boat of the fleet leaves its wake
+            frame = with_wake(frame, scene.water.time, track, foam=scene.water.foam)
     from oceanboat.sea.waterline import dry_cockpits
 
     return ocean, dry_cockpits(frame, scene)  # no sea in an open cockpit well

@@ -57,3 +57,23 @@ def test_the_foam_trail_shows_in_the_foam_layer():
     on = oceanboat.render(_scene(**settings)).layers["foam.Y"]
     off = oceanboat.render(_scene(**settings, **{"water.wake": False})).layers["foam.Y"]
     assert on.sum() > off.sum() + 5.0
+
+
+def test_every_boat_of_a_fleet_leaves_its_wake():
+    """Two boats far apart: each one's water behind it carries a foam trail; wakes add."""
+    from oceanboat.sea.wake import tracks_for
+
+    scene = oceanboat.default_scene().replace("wind.speed", 8.0)
+    scene = oceanboat.scene.scene_from_dict({**scene.to_dict(), "fleet": [
+        {"model": "sloop", "position": [-60.0, -40.0], "heading": 200.0}]})
+    tracks = tracks_for(scene)
+    assert len(tracks) == 2 and all(t.speed > 1.0 for t in tracks)
+    frame = surface.sea_frame(surface.ocean_for(scene), scene.camera.position, 0.0)
+    for track in tracks:
+        frame = with_wake(frame, 0.0, track)
+    for track in tracks:
+        rel = frame.positions[:, [0, 2]].astype(float) - np.array(track.position)
+        along = rel @ np.array(track.direction)
+        across = rel @ np.array([-track.direction[1], track.direction[0]])
+        behind = (along < -track.length) & (along > -6 * track.length) & (np.abs(across) < 0.5 * track.length)
+        assert behind.sum() > 5 and frame.wake[behind, 1].max() > 0.2, track.position

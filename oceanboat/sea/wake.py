@@ -294,11 +294,19 @@ def with_wake(frame, t: float, track: Track, foam: bool = True):
     px, pz = positions[near, 0], positions[near, 2]
     positions[near, 1] += wake_height(px, pz, t, track)
     slope = wake_slope(px, pz, t, track)
-    wake[near, 0] = slope[:, 0]
-    wake[near, 2] = slope[:, 1]
-    if foam:
-        wake[near, 1] = wake_foam(px, pz, t, track)
+    wake[near, 0] += slope[:, 0]  # wakes of several boats add (linear waves) ...
+    wake[near, 2] += slope[:, 1]
+    if foam:  # ... and their foam covers the water once
+        wake[near, 1] = np.maximum(wake[near, 1], wake_foam(px, pz, t, track))
     return dataclasses.replace(frame, positions=positions.astype(np.float32), wake=wake)
 
 
-__all__ = ["Track", "bow_wave_height", "kelvin_height", "track_for", "wake_foam", "wake_height", "wake_slope"]
+def tracks_for(scene, t: float | None = None) -> list[Track]:
+    """Every boat of the scene as a :class:`Track`: the ``boat`` group, then each ``[[fleet]]`` entry."""
+    from oceanboat.scene_boat import fleet_scenes
+
+    return [track_for(scene, t), *(track_for(sub, t) for sub in fleet_scenes(scene))]
+
+
+__all__ = ["Track", "bow_wave_height", "kelvin_height", "track_for", "tracks_for", "wake_foam", "wake_height",
+           "wake_slope", "with_wake"]
