@@ -593,7 +593,7 @@ def _export_steps(scene: Scene, out: Path, water_map: str, step) -> Path:
     ET.indent(root)
     text = ('<?xml version="1.0" encoding="utf-8"?>\n'
             "<!-- Exported by oceanboat: renders in stock Mitsuba 3 (mi.load_file). -->\n"
-            + haze_note(scene) + ET.tostring(root, encoding="unicode") + "\n")
+            + haze_note(scene) + sky_note(scene) + ET.tostring(root, encoding="unicode") + "\n")
     path = out / "scene.xml"
     outputs.atomic_write_bytes(path, text.encode("utf-8"))
     step()
@@ -641,17 +641,31 @@ def _write_manifest(out: Path, scene: Scene) -> None:
         if path.is_file() and name.startswith(("meshes/", "textures/")):
             files[name] = ("a mesh (binary PLY)" if name.startswith("meshes/")
                            else "a bitmap the scene reads")
-    note = haze_note(scene).strip()
+    notes = [n.strip() for n in (haze_note(scene), sky_note(scene)) if n]
     manifest = {"what": "an oceanboat export of a scene to Mitsuba 3 XML",
                 "oceanboat": __version__, "seed": scene.render.seed, "spp": scene.render.spp,
                 "integrator": "volpath" if ms.has_absorbing_media(_as_path(scene)) else "path",
                 "render": "sh render.sh",
-                "differences": [note.removeprefix("<!-- ").removesuffix(" -->")] if note else [],
+                "differences": [n.removeprefix("<!-- ").removesuffix(" -->") for n in notes],
                 "files": files, "scene": portable_dict(scene)}
     outputs.atomic_write_bytes(out / "manifest.json",
                                json.dumps(manifest, indent=1, default=str).encode("utf-8"))
     outputs.atomic_write_bytes(out / "render.sh", RENDER_SCRIPT.encode("utf-8"))
     (out / "render.sh").chmod(0o755)
+
+
+def sky_note(scene: Scene) -> str:
+    """An XML comment stating how the exported physical sky differs ("" for the constant sky).
+
+    oceanboat's ``sky_map`` emitter adds a horizon band (0–2.8°, rows even in
+    √(sin e)) to the map, where Hosek–Wilkie's radiance rises like √(sin e);
+    stock ``envmap`` interpolates ``sky.exr`` bilinearly there (docs/sky.md).
+    """
+    if scene.sky.model != "sunsky":
+        return ""
+    return ("<!-- Difference from oceanboat: within 2.8 degrees of the horizon the sky is "
+            "sky.exr interpolated bilinearly by stock envmap (up to about 9 % off sunsky in the "
+            "first 0.35 degrees); oceanboat's sky_map emitter adds a horizon band there. -->\n")
 
 
 def haze_note(scene: Scene) -> str:

@@ -818,8 +818,8 @@ def update_parameters(params, old: Scene, new: Scene, mi: ModuleType,
         shapes = boat_shapes(new)
         for part in boat_parts(new):
             buffers = mesh_buffers(shapes[part])
-            params[f"boat_{part}.vertex_positions"] = mi.Float(buffers["vertex_positions"])
-            params[f"boat_{part}.vertex_normals"] = mi.Float(buffers["vertex_normals"])
+            params[f"boat_{part}.vertex_positions"] = _opaque(mi, buffers["vertex_positions"])
+            params[f"boat_{part}.vertex_normals"] = _opaque(mi, buffers["vertex_normals"])
     if new.boat != old.boat:
         _update_boat_bsdfs(params, boat_bsdfs(old), boat_bsdfs(new))
     if new.fleet != old.fleet or (new.fleet and posed(new) != posed(old)):
@@ -882,7 +882,21 @@ def _update_group_meshes(params, group: str, shapes: dict, parts, mi: ModuleType
             if key not in params or dr.width(params[key]) != len(buffers[name]) or \
                     dr.width(params[f"{group}.{part}.faces"]) != len(buffers["faces"]):
                 raise NotInPlace("fleet", ("fleet",))
-            params[key] = mi.Float(buffers[name])
+            params[key] = _opaque(mi, buffers[name])
+
+
+def _opaque(mi: ModuleType, values: np.ndarray):
+    """``values`` as an evaluated ``mi.Float``.
+
+    A copy from numpy left pending is fused into the next render kernel, which
+    then changes at every frame (a recompile per frame, measured on the boat's
+    vertex normals, which the BVH rebuild does not evaluate as it does positions).
+    """
+    import drjit as dr
+
+    result = mi.Float(values)
+    dr.make_opaque(result)
+    return result
 
 
 def _update_boat_bsdfs(params, old: dict, new: dict, prefix: str = "boat_") -> None:

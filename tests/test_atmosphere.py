@@ -173,3 +173,17 @@ def test_export_states_the_haze_as_a_difference():
     note = haze_note(apply_overrides(default_scene(), {"atmosphere.aerial_perspective": True,
                                                        "atmosphere.visibility": 0.8}))
     assert note.startswith("<!--") and "0.8 km" in note and "hazy_path" in note
+
+
+def test_export_states_the_skys_horizon_band_as_a_difference(tmp_path):
+    """The exported sunsky is the map alone: the XML and the manifest say so; the constant sky has no note."""
+    import json
+
+    from oceanboat.export import export_scene, sky_note
+
+    assert sky_note(default_scene().replace("sky.model", "constant")) == ""
+    scene = apply_overrides(default_scene(), {"render.width": 16, "render.height": 9, "render.spp": 1})
+    xml = export_scene(scene, tmp_path / "ex")
+    assert "horizon band" in xml.read_text()
+    differences = json.loads((xml.parent / "manifest.json").read_text())["differences"]
+    assert len(differences) == 2 and any("horizon band" in d for d in differences)
