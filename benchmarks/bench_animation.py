@@ -35,13 +35,13 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import statistics
 import sys
 import tempfile
 import time
-from pathlib import Path
+
+from json_report import emit  # benchmarks/json_report.py (run as scripts from benchmarks/)
 
 TARGET_RATIO = 1.2
 
@@ -177,12 +177,7 @@ def main(argv: list[str] | None = None) -> int:
               f"{c['render_kernels_compiled']}")
     print(f"target: ratio <= {TARGET_RATIO} (median of frames 2..N / warm single render); "
           "kernels d/l/c: distinct render kernels / launches / compiled in the animation")
-    text = json.dumps(report, indent=1)
-    if args.out:
-        Path(args.out).write_text(text + "\n", encoding="utf-8")
-    else:
-        sys.stdout.write(text + "\n")
-    return 0
+    return emit(report, args.out)
 
 
 if __name__ == "__main__":

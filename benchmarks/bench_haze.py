@@ -22,12 +22,12 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import statistics
 import sys
 import time
-from pathlib import Path
+
+from json_report import emit  # benchmarks/json_report.py (run as scripts from benchmarks/)
 
 #: Largest allowed render time with the haze on over the time with it off.
 TARGET_RATIO = 1.1
@@ -93,12 +93,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{c['integrator']:<10} {c['median_on_s']:>8.2f}s {c['median_off_s']:>8.2f}s "
               f"{c['ratio']:>6.3f} {c['median_pair_ratio']:>15.3f} {c['cpu_ratio']:>9.3f}")
     print(f"target: ratio <= {TARGET_RATIO} ({args.width}x{args.height}x{args.spp} spp, warm)")
-    text = json.dumps(report, indent=1)
-    if args.out:
-        Path(args.out).write_text(text + "\n", encoding="utf-8")
-    else:
-        sys.stdout.write(text + "\n")
-    return 0
+    return emit(report, args.out)
 
 
 if __name__ == "__main__":

@@ -32,12 +32,12 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import datetime as dt
-import json
 import platform
 import statistics
 import sys
 import time
-from pathlib import Path
+
+from json_report import emit  # benchmarks/json_report.py (run as scripts from benchmarks/)
 
 #: Per-frame budget of the sky's rebake (s), issue 13.
 TARGET_S = 0.020
@@ -134,12 +134,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"target: sky rebake (lighting + writing it into the scene) <= {1e3 * TARGET_S:.0f} ms "
           "per frame (median); 'update': the whole Renderer.update, which also moves the sun "
           "sphere (a rebuild of the scene's BVH, which a moving sea costs every frame anyway)")
-    text = json.dumps(report, indent=1)
-    if args.out:
-        Path(args.out).write_text(text + "\n", encoding="utf-8")
-    else:
-        sys.stdout.write(text + "\n")
-    return 0
+    return emit(report, args.out)
 
 
 if __name__ == "__main__":

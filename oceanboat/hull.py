@@ -220,8 +220,32 @@ def build_hull(dims: BoatDimensions) -> trimesh.Trimesh:
         girth (``docs/boat.md``); ``metadata["uv_size_m"]`` = [length, total
         girth] in metres.
     """
-    length, half_beam = dims.length, 0.5 * dims.width
     fillet = _fillet(dims)
+    verts, girth = _section_rings(dims, fillet)
+    ids = _ring_ids(*verts.shape[:2])
+    hull_faces = _HullFaces(_SIDE_POINTS)
+    hull_faces.strips(ids)
+    inset_ring, centre, shrink, radius = hull_faces.transom(verts[0], ids, fillet)
+    all_verts = np.concatenate([verts.reshape(-1, 3), inset_ring, centre[None]])
+    uv, g_max = _hull_uv(all_verts, girth, dims.length, shrink, radius)
+    faces, fillet_face = np.asarray(hull_faces.faces, dtype=np.int64), np.asarray(hull_faces.fillet)
+    used = np.unique(faces)
+    remap = np.full(len(all_verts), -1, dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    mesh_verts, mesh_faces, mesh_uv = all_verts[used], remap[faces], uv[used]
+    normals = _patch_normals(mesh_verts, mesh_faces, fillet_face)
+    return make_mesh(mesh_verts, mesh_faces, normals, mesh_uv,
+                     {"uv_size_m": [float(dims.length), float(2.0 * g_max)]})
+
+
+def _section_rings(dims: BoatDimensions, fillet: float) -> tuple[np.ndarray, np.ndarray]:
+    """The sections' rings (stations × ring × 3, m) and their signed girth (stations × ring, m).
+
+    Ring of one section, starboard keel → sheer, deck, port sheer → keel:
+    index 0 keel, 1..n_side starboard (n_side = sheer), n_side+1 and
+    n_side+2 the deck's fillet points, then the port side back down.
+    """
+    half_beam = 0.5 * dims.width
     xs = stations(dims)
     b = half_breadth(dims, xs)
     b[-1] = 0.0
@@ -229,10 +253,6 @@ def build_hull(dims: BoatDimensions) -> trimesh.Trimesh:
     k = keel_height(dims, xs)
     n_st, n_side = len(xs), _SIDE_POINTS
     depth = h - k
-
-    # Ring of one section, starboard keel → sheer, deck, port sheer → keel:
-    # index 0 keel, 1..n_side starboard (n_side = sheer), n_side+1 and
-    # n_side+2 the deck's fillet points, then the port side back down.
     ring = 2 * n_side + 3
     verts = np.zeros((n_st, ring, 3))
     eta_edge = np.minimum(fillet / depth, 0.5 / n_side)  # side fillet height / depth
@@ -252,56 +272,83 @@ def build_hull(dims: BoatDimensions) -> trimesh.Trimesh:
         g = arc[-1]
         deck_v = g * np.array([inset, -inset]) / b[i] if b[i] > 0 else np.zeros(2)
         girth[i] = np.concatenate([arc, deck_v, -arc[1:][::-1]])
+    return verts, girth
 
-    # Vertex ids: the tip section lies in the centre plane, so its port points
-    # and deck points are the starboard points (shared: a sharp stem).
+
+def _ring_ids(n_st: int, ring: int) -> np.ndarray:
+    """Vertex ids (stations × ring). The tip section lies in the centre plane, so its port
+    points and deck points are the starboard points (shared: a sharp stem)."""
+    n_side = _SIDE_POINTS
     ids = np.arange(n_st * ring).reshape(n_st, ring)
     tip = ids[-1]
     tip[n_side + 1:n_side + 3] = tip[n_side]
     tip[n_side + 3:] = tip[1:n_side + 1][::-1]
+    return ids
 
-    # Per-face flag: the faces of a rounded edge (fillet faces do not set the
-    # vertex normals of the flat patches beside them).
-    faces, fillet_face = [], []
 
-    def quad(j, a, b_, c, d, is_fillet):
+class _HullFaces:
+    """The hull's triangles, each with a flag: a face of a rounded edge (fillet faces do
+    not set the vertex normals of the flat patches beside them)."""
+
+    def __init__(self, n_side: int) -> None:
+        self.n_side = n_side
+        self.faces: list[tuple] = []
+        self.fillet: list[bool] = []
+
+    def quad(self, j, a, b_, c, d, is_fillet) -> None:
         # Port quads take the mirror image of the starboard diagonal, so the
         # mesh is symmetric and no triangle at the stem lies flat in z = 0.
-        tris = ((a, b_, d), (b_, c, d)) if j <= n_side + 1 else ((a, b_, c), (a, c, d))
+        tris = ((a, b_, d), (b_, c, d)) if j <= self.n_side + 1 else ((a, b_, c), (a, c, d))
         for tri in tris:
             if len(set(tri)) == 3:
-                faces.append(tri)
-                fillet_face.append(is_fillet)
+                self.faces.append(tri)
+                self.fillet.append(is_fillet)
 
-    # Fillet strips (rounded edges), by the ring index where they start: the
-    # keel (0 and ring−1), the sides' tops (n_side−1 and n_side+3) and the
-    # deck's edges (n_side and n_side+2).
-    fillet_j = {0, n_side - 1, n_side, n_side + 2, n_side + 3, ring - 1}
-    for i in range(n_st - 1):
-        strip_fillet = i == 0 or i == n_st - 2
+    def strips(self, ids: np.ndarray) -> None:
+        """The quads between consecutive sections.
+
+        Fillet strips (rounded edges), by the ring index where they start: the
+        keel (0 and ring−1), the sides' tops (n_side−1 and n_side+3) and the
+        deck's edges (n_side and n_side+2).
+        """
+        n_st, ring = ids.shape
+        n_side = self.n_side
+        fillet_j = {0, n_side - 1, n_side, n_side + 2, n_side + 3, ring - 1}
+        for i in range(n_st - 1):
+            strip_fillet = i == 0 or i == n_st - 2
+            for j in range(ring):
+                jn = (j + 1) % ring
+                # Winding: (i, j) → (i, j+1) → (i+1, j+1) gives outward normals
+                # for a ring ordered keel → starboard → deck → port (checked in tests).
+                self.quad(j, ids[i, j], ids[i + 1, j], ids[i + 1, jn], ids[i, jn],
+                          strip_fillet or j in fillet_j)
+
+    def transom(self, stern: np.ndarray, ids: np.ndarray, fillet: float):
+        """An inset copy of the stern ring, then a fan to its centre.
+
+        Returns the inset ring, the centre, the shrink factor and the ring's radius [m].
+        """
+        n_st, ring = ids.shape
+        centre = stern.mean(axis=0)
+        radius = np.min(np.linalg.norm(stern[:, 1:] - centre[1:], axis=1))
+        shrink = max(1.0 - fillet / radius, 0.5)
+        inset_ring = centre + (stern - centre) * shrink
+        base = n_st * ring
+        inset_ids = base + np.arange(ring)
+        centre_id = base + ring
         for j in range(ring):
             jn = (j + 1) % ring
-            # Winding: (i, j) → (i, j+1) → (i+1, j+1) gives outward normals
-            # for a ring ordered keel → starboard → deck → port (checked in tests).
-            quad(j, ids[i, j], ids[i + 1, j], ids[i + 1, jn], ids[i, jn],
-                 strip_fillet or j in fillet_j)
+            self.quad(j, ids[0, j], ids[0, jn], inset_ids[jn], inset_ids[j], True)
+            self.faces.append((inset_ids[j], inset_ids[jn], centre_id))
+            self.fillet.append(False)
+        return inset_ring, centre, shrink, radius
 
-    # Transom: an inset copy of the stern ring, then a fan to its centre.
-    stern = verts[0]
-    centre = stern.mean(axis=0)
-    radius = np.min(np.linalg.norm(stern[:, 1:] - centre[1:], axis=1))
-    shrink = max(1.0 - fillet / radius, 0.5)
-    inset_ring = centre + (stern - centre) * shrink
-    base = n_st * ring
-    inset_ids = base + np.arange(ring)
-    centre_id = base + ring
-    for j in range(ring):
-        jn = (j + 1) % ring
-        quad(j, ids[0, j], ids[0, jn], inset_ids[jn], inset_ids[j], True)
-        faces.append((inset_ids[j], inset_ids[jn], centre_id))
-        fillet_face.append(False)
 
-    all_verts = np.concatenate([verts.reshape(-1, 3), inset_ring, centre[None]])
+def _hull_uv(all_verts: np.ndarray, girth: np.ndarray, length: float, shrink: float,
+             radius: float) -> tuple[np.ndarray, float]:
+    """UVs of every vertex (u along the boat, v around the girth) and the largest girth [m]."""
+    ring = girth.shape[1]
+    base = girth.size
     u_all = (all_verts[:, 0] + 0.5 * length) / length
     g_max = np.max(np.abs(girth))
     v_side = 0.5 + 0.5 * girth.reshape(-1) / g_max
@@ -310,16 +357,8 @@ def build_hull(dims: BoatDimensions) -> trimesh.Trimesh:
     # The transom's interior gets u slightly below 0 (its distance from the
     # edge): the texture continues over the stern edge instead of smearing.
     uv[base:base + ring, 0] = -(1.0 - shrink) * radius / length
-    uv[centre_id, 0] = -radius / length
-
-    faces = np.asarray(faces, dtype=np.int64)
-    used = np.unique(faces)
-    remap = np.full(len(all_verts), -1, dtype=np.int64)
-    remap[used] = np.arange(len(used))
-    mesh_verts, mesh_faces, mesh_uv = all_verts[used], remap[faces], uv[used]
-    normals = _patch_normals(mesh_verts, mesh_faces, np.asarray(fillet_face))
-    return make_mesh(mesh_verts, mesh_faces, normals, mesh_uv,
-                      {"uv_size_m": [float(length), float(2.0 * g_max)]})
+    uv[base + ring, 0] = -radius / length
+    return uv, g_max
 
 
 def _patch_normals(verts, faces, fillet_face) -> np.ndarray:

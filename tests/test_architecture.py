@@ -22,7 +22,6 @@ MAX_FUNCTION_LINES = 80
 #: one grows, and each is to be split when its file is free (issue 15).
 LONG_FUNCTIONS_ALLOWED = {
     ("plugins/whitted.py", "sample"): 121,    # the glint's hidden-emitter slot and the slope/foam AOVs
-    ("oceanboat/hull.py", "build_hull"): 116,   # not yet split: a lofting loop, the faces, the transom, the UVs
     ("oceanboat/water.py", "water_bsdf_dict"): 95,  # its checks split out; 55 of its lines are the docstring
 }
 
