@@ -22,6 +22,7 @@ import numpy as np
 
 from oceanboat import sea_mesh, sky_bake
 from oceanboat import sky as skymod
+from oceanboat.jit_buffers import opaque
 from oceanboat.sampling import multijitter_counts
 from oceanboat.scene import Scene
 
@@ -346,12 +347,12 @@ def spectral_water_mesh(mi: ModuleType, scene: Scene):
     result = mi.Mesh("water", len(frame.positions), len(frame.faces), props=props,
                      has_vertex_normals=False, has_vertex_texcoords=True)
     params = mi.traverse(result)
-    params["vertex_positions"] = mi.Float(frame.positions.ravel())
-    params["vertex_texcoords"] = mi.Float(frame.texcoords.ravel())
+    params["vertex_positions"] = opaque(mi.Float, frame.positions.ravel())
+    params["vertex_texcoords"] = opaque(mi.Float, frame.texcoords.ravel())
     params["faces"] = mi.UInt32(frame.faces.ravel())
     params.update()
     # The wake's slopes ride on the mesh as a vertex attribute (zeros without a wake).
-    result.add_attribute("vertex_wake", 3, mi.Float(frame.wake.ravel()))
+    result.add_attribute("vertex_wake", 3, opaque(mi.Float, frame.wake.ravel()))
     return result
 
 
@@ -368,26 +369,18 @@ def _update_spectral_water(params, old: Scene, new: Scene, mi: ModuleType) -> No
         from oceanboat.errors import ParameterError
 
         raise ParameterError("camera.position", list(new.camera.position), "fixed_in_place")
-    import drjit as dr
-
     ocean, frame = _spectral_sea(new)
-    positions = mi.Float(frame.positions.ravel())
-    texcoords = mi.Float(frame.texcoords.ravel())
-    # Evaluated now: a pending copy would be fused into the next render kernel and
-    # change it at every frame (a recompile per frame, measured).
-    wake = mi.Float(frame.wake.ravel())
-    dr.make_opaque(positions, texcoords, wake)
-    params["water.vertex_positions"] = positions
-    params["water.vertex_texcoords"] = texcoords
-    params["water.vertex_wake"] = wake
+    # Aligned and evaluated now, or the next render kernel changes at every frame
+    # (oceanboat.jit_buffers).
+    params["water.vertex_positions"] = opaque(mi.Float, frame.positions.ravel())
+    params["water.vertex_texcoords"] = opaque(mi.Float, frame.texcoords.ravel())
+    params["water.vertex_wake"] = opaque(mi.Float, frame.wake.ravel())
     for key, value in surface.bsdf_parameters(new, ocean, frame.origin).items():
         if key in ("cascades", "roughness"):
             continue
         params[f"water.bsdf.{key}"] = value
     for c, fields in enumerate(frame.fields):
-        tensor = mi.TensorXf(fields)
-        dr.make_opaque(tensor)
-        params[f"water.bsdf.fields_{c}"] = tensor
+        params[f"water.bsdf.fields_{c}"] = opaque(mi.TensorXf, fields)
     params["water.bsdf.color.value"] = mi.Color3f([float(c) for c in new.water.color])
 
 
@@ -604,10 +597,10 @@ def to_mi_mesh(mi: ModuleType, name: str, mesh, bsdf: dict, attenuation: float =
                      has_vertex_normals=True, has_vertex_texcoords=True)
     params = mi.traverse(result)
     buffers = mesh_buffers(mesh)
-    params["vertex_positions"] = mi.Float(buffers["vertex_positions"])
+    params["vertex_positions"] = opaque(mi.Float, buffers["vertex_positions"])
     params["faces"] = mi.UInt32(buffers["faces"])
-    params["vertex_normals"] = mi.Float(buffers["vertex_normals"])
-    params["vertex_texcoords"] = mi.Float(buffers["vertex_texcoords"])
+    params["vertex_normals"] = opaque(mi.Float, buffers["vertex_normals"])
+    params["vertex_texcoords"] = opaque(mi.Float, buffers["vertex_texcoords"])
     params.update()
     return result
 
@@ -798,7 +791,7 @@ def update_parameters(params, old: Scene, new: Scene, mi: ModuleType,
     if new.camera != old.camera:
         params["sensor.to_world"] = _look_at(mi, new)
         if not spectral:
-            params["water.vertex_positions"] = mi.Float(water_vertex_positions(new))
+            params["water.vertex_positions"] = opaque(mi.Float, water_vertex_positions(new))
     if new.camera.fov != old.camera.fov:
         params["sensor.x_fov"] = float(new.camera.fov)
     if relit or new.camera.position != old.camera.position:
@@ -818,8 +811,8 @@ def update_parameters(params, old: Scene, new: Scene, mi: ModuleType,
         shapes = boat_shapes(new)
         for part in boat_parts(new):
             buffers = mesh_buffers(shapes[part])
-            params[f"boat_{part}.vertex_positions"] = _opaque(mi, buffers["vertex_positions"])
-            params[f"boat_{part}.vertex_normals"] = _opaque(mi, buffers["vertex_normals"])
+            params[f"boat_{part}.vertex_positions"] = opaque(mi.Float, buffers["vertex_positions"])
+            params[f"boat_{part}.vertex_normals"] = opaque(mi.Float, buffers["vertex_normals"])
     if new.boat != old.boat:
         _update_boat_bsdfs(params, boat_bsdfs(old), boat_bsdfs(new))
     if new.fleet != old.fleet or (new.fleet and posed(new) != posed(old)):
@@ -835,8 +828,8 @@ def update_parameters(params, old: Scene, new: Scene, mi: ModuleType,
 def write_sky(params, mi: ModuleType, light: Lighting) -> None:
     """Write ``light``'s sky and sun radiance into a loaded scene's ``params`` (call ``params.update()`` after)."""
     params["sun.emitter.radiance.value"] = mi.Color3f(_visible_sun_radiance(light).tolist())
-    params["sky.data"] = mi.TensorXf(_envmap_data(light.environment, params["sky.data"].shape))
-    params["sky.band"] = mi.TensorXf(_envmap_data(light.horizon_band, params["sky.band"].shape))
+    params["sky.data"] = opaque(mi.TensorXf, _envmap_data(light.environment, params["sky.data"].shape))
+    params["sky.band"] = opaque(mi.TensorXf, _envmap_data(light.horizon_band, params["sky.band"].shape))
     if "integrator.ambient.value" in params:
         params["integrator.ambient.value"] = mi.Color3f(light.ambient.tolist())
 
@@ -882,21 +875,7 @@ def _update_group_meshes(params, group: str, shapes: dict, parts, mi: ModuleType
             if key not in params or dr.width(params[key]) != len(buffers[name]) or \
                     dr.width(params[f"{group}.{part}.faces"]) != len(buffers["faces"]):
                 raise NotInPlace("fleet", ("fleet",))
-            params[key] = _opaque(mi, buffers[name])
-
-
-def _opaque(mi: ModuleType, values: np.ndarray):
-    """``values`` as an evaluated ``mi.Float``.
-
-    A copy from numpy left pending is fused into the next render kernel, which
-    then changes at every frame (a recompile per frame, measured on the boat's
-    vertex normals, which the BVH rebuild does not evaluate as it does positions).
-    """
-    import drjit as dr
-
-    result = mi.Float(values)
-    dr.make_opaque(result)
-    return result
+            params[key] = opaque(mi.Float, buffers[name])
 
 
 def _update_boat_bsdfs(params, old: dict, new: dict, prefix: str = "boat_") -> None:

@@ -110,8 +110,11 @@ import math
 
 import drjit as dr
 import mitsuba as mi
+import numpy as np
 from oceanboat.plugins import rough_water
 from oceanboat.plugins.attributes import ATTRIBUTES
+
+from oceanboat import jit_buffers
 
 #: Footprint/wavelength ratios between which a cascade fades out (as the noise water's octaves).
 FADE_START, FADE_END = 0.25, 1.0
@@ -159,7 +162,7 @@ class SpectralWater(mi.BSDF):
             if key not in props:
                 raise ValueError(f"spectral_water: the bitmap {key!r} is missing")
             bitmap = props.get(key)
-            tensor = mi.TensorXf(bitmap)
+            tensor = jit_buffers.opaque(mi.TensorXf, np.array(bitmap, copy=False))
             if tensor.ndim != 3 or tensor.shape[2] != 4:
                 raise ValueError(f"spectral_water: {key} must have 4 channels, not shape {tensor.shape}")
             self.data.append(tensor)
@@ -190,9 +193,10 @@ class SpectralWater(mi.BSDF):
                 value = mi.Float(float(value))
                 setattr(self, name, value)
             dr.make_opaque(value)
-        self.data = [t if isinstance(t, mi.TensorXf) else mi.TensorXf(t) for t in self.data]
-        # Evaluated before the render traces them: a pending copy would be fused into
-        # the render kernel and change it at every update (measured: a recompile per frame).
+        # Aligned and evaluated before the render traces them, or the kernel changes at
+        # every update (oceanboat.jit_buffers).
+        self.data = [t if isinstance(t, mi.TensorXf) else jit_buffers.opaque(mi.TensorXf, t)
+                     for t in self.data]
         dr.make_opaque(*self.data)
         for texture, tensor in zip(self.textures, self.data, strict=True):
             texture.set_tensor(tensor)

@@ -218,6 +218,48 @@ def test_update_gives_the_image_of_a_fresh_renderer(mi):
     assert np.abs(updated - first).max() > 1e-3  # and the frames do differ
 
 
+def test_later_frames_reuse_one_render_kernel(mi):
+    # Frames 2..N of the spectral sea (waves, boat pose, foam, wake) must launch the render
+    # kernel the first update compiled: a value baked in as a literal, or a buffer whose
+    # alignment changes from frame to frame (oceanboat.jit_buffers), gives a new kernel and a
+    # compile at every frame (measured before the fix: 4 distinct kernels in 5 frames).
+    import drjit as dr
+
+    from oceanboat.rendering import Renderer
+
+    s = tiny_scene(**{"animation.frames": 5, "animation.dt": 0.5})
+    assert s.water.model == "spectral" and s.water.wake
+    scenes = [frame_scene(s, pose) for pose in frame_poses(s)]
+    renderer = Renderer(scenes[0])
+    renderer.render()
+    renderer.update(scenes[1])
+    renderer.render()
+    dr.set_flag(dr.JitFlag.KernelHistory, True)
+    try:
+        dr.kernel_history()  # clear
+        for later in scenes[2:]:
+            renderer.update(later)
+            renderer.render()
+        history = dr.kernel_history()
+    finally:
+        dr.set_flag(dr.JitFlag.KernelHistory, False)
+    render_kernels = [k for k in history if k.get("operation_count", 0) >= 1000]
+    assert len(render_kernels) == 3
+    assert len({k["hash"] for k in render_kernels}) == 1
+    assert all(k.get("cache_hit") for k in render_kernels)
+
+
+def test_jit_buffers_are_64_byte_aligned_copies():
+    from oceanboat.jit_buffers import ALIGNMENT, aligned
+
+    for offset in range(4):  # numpy's own buffers start at 16-byte boundaries
+        values = np.arange(40, dtype=np.float32)[offset:offset + 36].reshape(3, 3, 4)
+        result = aligned(values)
+        assert result.ctypes.data % ALIGNMENT == 0
+        assert result.flags.c_contiguous and result.dtype == values.dtype
+        np.testing.assert_array_equal(result, values)
+
+
 def test_animate_gif_and_odd_sized_mp4_then_resume_only_assembles(mi, tmp_path):
     import imageio_ffmpeg
 
