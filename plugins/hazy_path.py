@@ -166,13 +166,12 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
                                                            active_em)
             active_em &= ds.pdf != 0.0
             wo = si.to_local(ds.d)
-            bsdf_value_em, bsdf_pdf_em = bsdf.eval_pdf(bsdf_ctx, si, wo, active_em)
+            # One call for the emitter sample's value and the BSDF sample (as path.cpp):
+            # a BSDF that shades from costly lookups does them once.
+            bsdf_value_em, bsdf_pdf_em, bs, bsdf_weight = bsdf.eval_pdf_sample(
+                bsdf_ctx, si, wo, sampler.next_1d(), sampler.next_2d(), active_next)
             mis_em = dr.select(ds.delta, 1.0, _mis_weight(ds.pdf, bsdf_pdf_em))
             L += dr.select(active_em, β * mis_em * bsdf_value_em * em_weight, 0.0)
-
-            # BSDF sampling.
-            bs, bsdf_weight = bsdf.sample(bsdf_ctx, si, sampler.next_1d(), sampler.next_2d(),
-                                          active_next)
             ray = si.spawn_ray(si.to_world(bs.wo))
             if absorbing:
                 crossed = active_next & mi.has_flag(bs.sampled_type, mi.BSDFFlags.Transmission)

@@ -135,6 +135,7 @@ class PerlinWater(mi.BSDF):
         self.smoothing = bool(props.get("smoothing", True))
         self.seed = int(props.get("seed", 0))
         self.roughness = bool(props.get("roughness", False))
+        self.oceanboat_glint = self.roughness  # its eval is the Whitted glint (plugins/whitted.py)
         if "color" in props:
             self.color = props.get_texture("color")
         else:

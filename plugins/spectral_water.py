@@ -149,6 +149,7 @@ class SpectralWater(mi.BSDF):
         if not 1 <= self.cascades <= MAX_CASCADES:
             raise ValueError(f"spectral_water: cascades must be 1..{MAX_CASCADES}, not {self.cascades}")
         self.roughness = bool(props.get("roughness", True))
+        self.oceanboat_glint = self.roughness  # its eval is the Whitted glint (plugins/whitted.py)
         if "color" in props:
             self.color = props.get_texture("color")
         else:
@@ -294,7 +295,11 @@ class SpectralWater(mi.BSDF):
         return FOAM_ALBEDO * pdf, pdf
 
     def sample(self, ctx, si, sample1, sample2, active=True):
-        frame, wi, distr, _, cover = self._perturbed(si)
+        return self._sample(ctx, si, self._perturbed(si), sample1, sample2, active)
+
+    def _sample(self, ctx, si, perturbed, sample1, sample2, active):
+        """:meth:`sample` from the :meth:`_perturbed` state of ``si``."""
+        frame, wi, distr, _, cover = perturbed
         foam_on = ctx.is_enabled(mi.BSDFFlags.DiffuseReflection, 2) and self.roughness
         if not foam_on:
             return rough_water.sample(self, ctx, si, frame, wi, distr, sample1, sample2, active)
@@ -324,13 +329,25 @@ class SpectralWater(mi.BSDF):
                 (1.0 - cover) * pdf_w + cover * pdf_f)
 
     def eval_pdf(self, ctx, si, wo, active=True):
+        return self._eval_pdf(ctx, si, self._perturbed(si), wo, active)
+
+    def _eval_pdf(self, ctx, si, perturbed, wo, active):
+        """:meth:`eval_pdf` from the :meth:`_perturbed` state of ``si``."""
         if not self.roughness:
             return mi.Color3f(0.0), mi.Float(0.0)
-        frame, wi_p, distr, _, cover = self._perturbed(si)
+        frame, wi_p, distr, _, cover = perturbed
         if not ctx.is_enabled(mi.BSDFFlags.DiffuseReflection, 2):
             cover = mi.Float(0.0)
         value, pdf = self._mixture(ctx, si, frame, wi_p, distr, wo, cover, active)
         return mi.Color3f(value), pdf
+
+    def eval_pdf_sample(self, ctx, si, wo, sample1, sample2, active=True):
+        # One perturbed frame (the cascades' lookups, the wake, the foam) for both: the
+        # path integrators' next-event estimate and their BSDF sample at the same hit.
+        perturbed = self._perturbed(si)
+        value, pdf = self._eval_pdf(ctx, si, perturbed, wo, active)
+        bs, weight = self._sample(ctx, si, perturbed, sample1, sample2, active)
+        return value, pdf, bs, weight
 
     def eval(self, ctx, si, wo, active=True):
         return self.eval_pdf(ctx, si, wo, active)[0]

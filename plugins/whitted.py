@@ -125,28 +125,36 @@ from __future__ import annotations
 import drjit as dr
 import mitsuba as mi
 
+from .attributes import SCALAR_ATTRIBUTES
 from .sky_map import HORIZON_LIFT  # the airlight's elevation (0.3°), shared with sky_map
 
-_SCALARS = ("ka", "kd", "ks", "phong_exponent", "kr", "kt", "ior", "fresnel", "glint", "attenuation")
 
+def _fetch_attributes(bsdf, si, wos, active):
+    """All shading attributes of one BSDF and its glint toward the light samples ``wos``
+    (local directions), in a single dispatch (one virtual call).
 
-def _fetch_attributes(bsdf, si, active):
-    """All shading attributes of one BSDF, in a single dispatch (one virtual call).
-
-    Stock Mitsuba BSDFs do not answer the attribute names: they shade as
-    Lambert with their diffuse reflectance, opaque.
+    A BSDF whose ``oceanboat_glint`` is true (the water's glossy glint) answers
+    ``eval`` toward each ``wo`` in the same call as its attributes, so the
+    shading frame they share (the spectral sea's cascade lookups, its wake and
+    foam) is traced once; the others answer 0. Stock Mitsuba BSDFs do not
+    answer the attribute names: they shade as Lambert with their diffuse
+    reflectance, opaque.
     """
+    glints = [mi.Color3f(0.0) for _ in wos]
     if getattr(bsdf, "oceanboat_attributes", False) or type(bsdf) is not mi.BSDF:
-        scalars = [mi.Float(bsdf.eval_attribute_1(name, si, active)) for name in _SCALARS]
+        scalars = [mi.Float(bsdf.eval_attribute_1(name, si, active)) for name in SCALAR_ATTRIBUTES]
         color = mi.Color3f(bsdf.eval_attribute_3("color", si, active))
         normal = mi.Vector3f(bsdf.eval_attribute_3("normal", si, active))
+        if getattr(bsdf, "oceanboat_glint", False):
+            ctx = mi.BSDFContext()
+            glints = [mi.Color3f(bsdf.eval(ctx, si, wo, active)) for wo in wos]
     else:
         zero = mi.Float(0.0)
         scalars = [zero, mi.Float(1.0), zero, zero, zero, zero, mi.Float(1.0), zero, zero, zero]
         color = mi.Color3f(bsdf.eval_diffuse_reflectance(si, active))
         n = si.sh_frame.n
         normal = mi.Vector3f(dr.select(dr.dot(n, si.n) < 0, -n, n))
-    return (*scalars, color, normal)
+    return (*scalars, color, normal, *glints)
 
 
 def _fetch_slope_variance(bsdf, si, active):
@@ -301,19 +309,18 @@ class WhittedIntegrator(mi.SamplingIntegrator):
 
     # -- one hit ------------------------------------------------------------------
 
-    def _direct(self, scene, lights, si, nf, v, kd, ks, p, color, glint, glossy, samples):
+    def _direct(self, scene, si, nf, v, kd, ks, p, color, glint, glossy, light_samples, glints):
         """Σ_j S_j·I_j·(diffuse + Phong) at the hits ``glossy``, and the shadow rays traced.
 
-        Where the BSDF's ``glint`` attribute is 1 (the spectral sea), the local term
-        is instead the BSDF's own value toward the light sample, f(wi, wo)·cos θ_o:
-        the microfacet glint of Cox & Munk's slopes, estimated by light sampling.
+        ``light_samples``: (direction sample, weight) per light; ``glints``: the BSDF's
+        value toward each. Where the BSDF's ``glint`` attribute is 1 (the spectral sea),
+        the local term is that value, f(wi, wo)·cos θ_o: the microfacet glint of Cox &
+        Munk's slopes, estimated by light sampling.
         """
         local = mi.Color3f(0.0)
         rays = mi.Float(0.0)
         is_glint = glossy & (glint > 0.5)
-        ctx = mi.BSDFContext()
-        for light, u in zip(lights, samples, strict=True):
-            ds, w_light = light.sample_direction(si, u, glossy)
+        for (ds, w_light), f_glint in zip(light_samples, glints, strict=True):
             cos_l = dr.dot(nf, ds.d)
             # The glint lobe is evaluated by the BSDF, which checks its own sides.
             lit = glossy & (ds.pdf > 0) & ((cos_l > 0) | is_glint) & (dr.max(w_light) > 0)
@@ -328,7 +335,6 @@ class WhittedIntegrator(mi.SamplingIntegrator):
                      + ks * (p + 2.0) * (0.5 * dr.inv_pi) * phong) * cos_l
             else:
                 f = (kd * color * cos_l + ks * phong) * dr.inv_pi
-            f_glint = si.bsdf().eval(ctx, si, si.to_local(ds.d), lit & is_glint)
             f = dr.select(is_glint, f_glint, f)
             local += dr.select(lit, s * w_light * f, 0.0)
         return local, rays
@@ -340,8 +346,13 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         refracted ray, their accumulated weights, whether each is traced, whether the
         reflection hides emitters, the absorption 1/m along the refracted ray).
         """
-        (ka, kd, ks, p, kr, kt, ior, fresnel, glint, att, color, n) = dr.dispatch(
-            dr.select(shade, si.bsdf(), mi.BSDFPtr(None)), _fetch_attributes, si, shade)
+        # The lights are sampled before the attributes are read: the glint toward each
+        # sample comes from the same dispatch (see _fetch_attributes).
+        light_samples = [light.sample_direction(si, u, shade)
+                         for light, u in zip(lights, samples, strict=True)]
+        wos = [si.to_local(ds.d) for ds, _ in light_samples]
+        (ka, kd, ks, p, kr, kt, ior, fresnel, glint, att, color, n, *glints) = dr.dispatch(
+            dr.select(shade, si.bsdf(), mi.BSDFPtr(None)), _fetch_attributes, si, wos, shade)
         v = -ray.d
         nf = dr.select(dr.dot(n, v) < 0, -n, n)  # two-sided shading
 
@@ -352,8 +363,8 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         # and a packet without such hits skips the light sampling altogether.
         glossy = shade & ((kd + ks > 0) | (glint > 0.5))
         direct, n_rays = dr.if_stmt(
-            (si, nf, v, kd, ks, p, color, glint, glossy, samples), glossy,
-            lambda *args: self._direct(scene, lights, *args),
+            (si, nf, v, kd, ks, p, color, glint, glossy, light_samples, glints), glossy,
+            lambda *args: self._direct(scene, *args),
             lambda *args: (mi.Color3f(0.0), mi.Float(0.0)),
             label="whitted_direct")
         local = dr.select(shade, local + direct, 0.0)
