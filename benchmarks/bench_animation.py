@@ -8,7 +8,7 @@ measures, in one run, at one size and spp:
 * **warm single render**: a renderer built for frame 0, rendered once to
   compile (cold), then ``--repeats`` times before and ``--repeats`` times
   after the animation; the median of those;
-* **frames 2..N** of :func:`oceanboat.animation.animate` on the same scene
+* **frames 2..N** of :func:`oceanboat.jobs.animation.animate` on the same scene
   (into a temporary folder): the median of their whole cost (scene update +
   render + atomic PNG write) and of each part;
 * **kernels**: with Dr.Jit's kernel history on, the render kernels (the
@@ -47,7 +47,7 @@ TARGET_RATIO = 1.2
 
 
 def _scene(args, sun_moves: bool):
-    from oceanboat.scene import apply_overrides, default_scene, load_scene
+    from oceanboat.scene.model import apply_overrides, default_scene, load_scene
 
     overrides = {"render.width": args.width, "render.height": args.height,
                  "render.spp": args.spp, "animation.frames": args.frames,
@@ -84,8 +84,8 @@ def _time_renders(renderer, repeats: int) -> list[float]:
 def run_case(args, sun_moves: bool) -> dict:
     import drjit as dr
 
-    from oceanboat.animation import animate, frame_poses, frame_scene
-    from oceanboat.rendering import Renderer
+    from oceanboat.jobs.animation import animate, frame_poses, frame_scene
+    from oceanboat.rendering.renderer import Renderer
 
     scene = _scene(args, sun_moves)
     first = frame_scene(scene, frame_poses(scene)[0])
@@ -154,7 +154,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.frames < 3:
         parser.error("--frames must be at least 3")
 
-    from oceanboat.runtime import load_mitsuba
+    from oceanboat.rendering.runtime import load_mitsuba
 
     load_mitsuba(args.variant)
     import drjit as dr

@@ -25,7 +25,7 @@ from pathlib import Path
 
 
 def run(scene, n: int, dask: str | None, workers: int | None) -> dict:
-    from oceanboat.datasets import dataset, throughput
+    from oceanboat.jobs.datasets import dataset, throughput
 
     with tempfile.TemporaryDirectory() as folder:
         start = time.perf_counter()

@@ -30,7 +30,7 @@ ROWS, COLUMNS = (10.0, 40.0, 70.0, 100.0), (-60.0, -30.0, 0.0, 30.0, 60.0)
 
 def scenes(width: int, height: int, spp: int):
     """(one boat, twenty boats) as validated scenes."""
-    from oceanboat.scene import scene_from_dict
+    from oceanboat.scene.model import scene_from_dict
 
     base = {"render": {"width": width, "height": height, "spp": spp}, "camera": CAMERA,
             "boat": {"model": "sloop", "heading": 30.0, "position": [-15.0, 0.0]}}
@@ -40,7 +40,7 @@ def scenes(width: int, height: int, spp: int):
 
 
 def measure(scene, repeat: int) -> dict:
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     start = time.perf_counter()
     renderer = Renderer(scene)

@@ -2,7 +2,7 @@
 
 The default scene at 1280×720×16 spp, under each integrator (``whitted``, and
 ``path``, which becomes oceanboat's ``hazy_path`` with the haze on), rendered by
-two warm :class:`oceanboat.rendering.Renderer` objects in one run: one with
+two warm :class:`oceanboat.rendering.renderer.Renderer` objects in one run: one with
 ``atmosphere.aerial_perspective = true`` (the default), one with it off. Each
 renders once to compile, then the two alternate ``--repeats`` times (on, off,
 on, off, …) so that a change of the shared machine's load weighs on both
@@ -34,8 +34,8 @@ TARGET_RATIO = 1.1
 
 
 def _renderers(integrator: str, args):
-    from oceanboat.rendering import Renderer
-    from oceanboat.scene import apply_overrides, default_scene
+    from oceanboat.rendering.renderer import Renderer
+    from oceanboat.scene.model import apply_overrides, default_scene
 
     base = apply_overrides(default_scene(), {
         "render.width": args.width, "render.height": args.height, "render.spp": args.spp,

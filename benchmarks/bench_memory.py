@@ -4,7 +4,7 @@ Renders the default scene at SIZE × SIZE (16384 by default) at 1 spp twice,
 each in a fresh ``oceanboat render`` process: once under the default bound
 (``render.memory_limit = 0``: half of the machine's memory; the float picture
 in memory) and once under ``--limit`` GB (the float picture memory-mapped
-from a temporary file, :mod:`oceanboat.memory`). While each runs, its
+from a temporary file, :mod:`oceanboat.rendering.memory`). While each runs, its
 ``/proc/PID/status`` is read every 20 ms: the peak resident set (VmHWM), and
 the peaks of its anonymous part (RssAnon: memory only the process holds) and
 of its file-backed part (RssFile: pages the system may write out and drop).
@@ -75,8 +75,8 @@ def main() -> None:
     parser.add_argument("--size", type=int, default=16384)
     parser.add_argument("--limit", type=float, default=4.0, help="the tight bound [GB]")
     args = parser.parse_args()
-    from oceanboat import memory
-    from oceanboat.scene import default_scene
+    from oceanboat.rendering import memory
+    from oceanboat.scene.model import default_scene
 
     scene = default_scene().replace("render.width", args.size).replace(
         "render.height", args.size).replace("render.spp", 1)

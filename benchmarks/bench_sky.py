@@ -1,10 +1,10 @@
 """Per-frame cost of re-baking the sky when the sun moves (issue 13, target 2).
 
 In an animation whose sun moves with the clock, every frame bakes the sky map
-again (``oceanboat.mitsuba_scene.lighting``) and writes it into the loaded
+again (``oceanboat.rendering.mitsuba_scene.lighting``) and writes it into the loaded
 scene (``Renderer.update`` → ``update_parameters``: the environment map's data,
 the sun sphere, the Whitted ambient). This script measures that cost on a warm
-:class:`oceanboat.rendering.Renderer`: the renderer renders once (so every
+:class:`oceanboat.rendering.renderer.Renderer`: the renderer renders once (so every
 kernel is compiled), then updates through ``--frames`` frames in which only the
 clock moves (``--dt`` seconds apart; the water, the boat and the camera stay,
 so the update is the sky's alone). The first ``--warmup`` updates compile the
@@ -45,7 +45,7 @@ TARGET_S = 0.020
 
 def _cases():
     """(name, scene) of each case, at a small picture: the render size does not enter the bake."""
-    from oceanboat.scene import apply_overrides, default_scene
+    from oceanboat.scene.model import apply_overrides, default_scene
 
     small = {"render.width": 64, "render.height": 36, "render.spp": 1}
     base = apply_overrides(default_scene(), small)
@@ -65,9 +65,9 @@ def run_case(name: str, scene, args) -> dict:
     """Time ``args.frames`` sun moves of a warm renderer of ``scene``."""
     import drjit as dr
 
-    from oceanboat import mitsuba_scene as ms
-    from oceanboat.rendering import Renderer
-    from oceanboat.sun import scene_sun_position
+    from oceanboat.rendering import mitsuba_scene as ms
+    from oceanboat.rendering.renderer import Renderer
+    from oceanboat.sky.sun import scene_sun_position
 
     renderer = Renderer(scene)
     renderer.render()
@@ -115,7 +115,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.frames <= args.warmup:
         parser.error("--frames must exceed --warmup")
 
-    from oceanboat.runtime import load_mitsuba
+    from oceanboat.rendering.runtime import load_mitsuba
 
     load_mitsuba(args.variant)
     cases = [run_case(name, scene, args) for name, scene in _cases()]

@@ -6,7 +6,7 @@ default) renders in ≤ 1.2 × the time of the same scene with ``boat.model =
 ``path``).
 
 For each integrator and boat, in one run: the build time (scene model →
-:class:`oceanboat.rendering.Renderer`, i.e. the meshes, BSDFs and
+:class:`oceanboat.rendering.renderer.Renderer`, i.e. the meshes, BSDFs and
 ``mi.load_dict``; the first of the run also loads the plugins, so a throw-away
 build runs first), one warm-up render (kernel compilation or the kernel
 cache), then ``--repeat`` warm renders, interleaved sloop/seed so that the
@@ -33,7 +33,7 @@ TARGET = 1.2
 
 
 def _scene(model: str, integrator: str, width: int, height: int, spp: int):
-    from oceanboat.scene import apply_overrides, default_scene
+    from oceanboat.scene.model import apply_overrides, default_scene
 
     return apply_overrides(default_scene(), {
         "boat.model": model, "render.integrator": integrator, "render.width": width,
@@ -41,7 +41,7 @@ def _scene(model: str, integrator: str, width: int, height: int, spp: int):
 
 
 def _build(scene):
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     start = time.perf_counter()
     renderer = Renderer(scene)
@@ -57,7 +57,7 @@ def _render(renderer) -> tuple[float, float]:
 
 
 def _face_counts(scene) -> dict[str, int]:
-    from oceanboat.mitsuba_scene import boat_shapes
+    from oceanboat.rendering.mitsuba_scene import boat_shapes
 
     return {name: int(len(mesh.faces)) for name, mesh in boat_shapes(scene).items()}
 

@@ -25,9 +25,9 @@ import time
 
 import numpy as np
 
-from oceanboat.noise import fractal_noise
-from oceanboat.runtime import load_mitsuba
-from oceanboat.water import water_bsdf_dict
+from oceanboat.rendering.runtime import load_mitsuba
+from oceanboat.sea.noise import fractal_noise
+from oceanboat.sea.water import water_bsdf_dict
 
 TILE_M = 64.0
 TEXELS = 1024

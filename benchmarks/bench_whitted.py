@@ -1,6 +1,6 @@
 """Benchmark: the ``whitted`` integrator against Mitsuba's ``path`` and ``direct``.
 
-On the default boat-on-water scene (``oceanboat.scene.default_scene()``), at equal
+On the default boat-on-water scene (``oceanboat.scene.model.default_scene()``), at equal
 samples per pixel, all kernels warm (each integrator renders once before it is
 timed), in one run:
 
@@ -34,8 +34,8 @@ import numpy as np
 def _scene_dict(mi, width, height, spp):
     """The default scene's Mitsuba dict at the requested size, or a small stand-in."""
     try:
-        from oceanboat.mitsuba_scene import to_mitsuba_dict
-        from oceanboat.scene import default_scene
+        from oceanboat.rendering.mitsuba_scene import to_mitsuba_dict
+        from oceanboat.scene.model import default_scene
     except ImportError:
         return _fallback_scene(mi, width, height, spp), "fallback"
     scene = default_scene()
@@ -139,7 +139,7 @@ def _primary_integrator(mi):
 
 def run(width=640, height=360, spp=16, repeat=5):
     """Measure; returns the result dict (also what the JSON file holds)."""
-    from oceanboat.runtime import load_mitsuba
+    from oceanboat.rendering.runtime import load_mitsuba
 
     mi = load_mitsuba("llvm_ad_rgb")
     import drjit as dr

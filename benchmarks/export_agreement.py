@@ -26,12 +26,12 @@ from pathlib import Path
 
 import numpy as np
 
-from oceanboat.comparison import region_masks
-from oceanboat.export import export_scene
-from oceanboat.llvm import find_llvm
-from oceanboat.outputs import display_rgb
-from oceanboat.rendering import Renderer
-from oceanboat.scene import apply_overrides, default_scene, load_scene
+from oceanboat.jobs.comparison import region_masks
+from oceanboat.jobs.export import export_scene
+from oceanboat.rendering.llvm import find_llvm
+from oceanboat.rendering.outputs import display_rgb
+from oceanboat.rendering.renderer import Renderer
+from oceanboat.scene.model import apply_overrides, default_scene, load_scene
 
 #: Renders the exported XML without oceanboat: argv = scene.xml, out.npy, spp, seed.
 STOCK = ("import sys, numpy as np, mitsuba as mi; mi.set_variant('llvm_ad_rgb'); "

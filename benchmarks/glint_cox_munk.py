@@ -50,7 +50,7 @@ def glint_scene(wind: float, sun_time: str, camera_height: float, width: int, he
     }
     for key, value in settings.items():
         scene = scene.replace(key, value)
-    from oceanboat.mitsuba_scene import sun_position
+    from oceanboat.rendering.mitsuba_scene import sun_position
 
     sun = np.asarray(sun_position(scene).direction, dtype=float)
     horizontal = np.array([sun[0], 0.0, sun[2]]) / math.hypot(sun[0], sun[2])
@@ -81,7 +81,7 @@ def pixel_directions(renderer) -> np.ndarray:
 def measure(wind: float, sun: str, camera_height: float, integrator: str = "path", spp: int = 64,
             width: int = 320, height: int = 240, seeds=(0,), bins: int = 8, model: str = "spectral") -> dict:
     """Rendered / Cox–Munk mean glint per r² bin, averaged over the sea seeds ``seeds``."""
-    from oceanboat.mitsuba_scene import lighting
+    from oceanboat.rendering.mitsuba_scene import lighting
     from oceanboat.sea.spectrum import cox_munk_slope_variance
     from oceanboat.sea.surface import wind_toward
 

@@ -15,7 +15,7 @@ import json
 import sys
 from pathlib import Path
 
-from oceanboat.i18n import detect_language
+from oceanboat.scene.i18n import detect_language
 
 #: Exit status for bad input (as argparse uses).
 EXIT_USAGE = 2
@@ -226,7 +226,7 @@ def build_parser(lang: str) -> argparse.ArgumentParser:
 
 
 def _scene(args: argparse.Namespace, extra: dict | None = None):
-    from oceanboat.scene import apply_overrides, default_scene, load_scene, parse_override
+    from oceanboat.scene.model import apply_overrides, default_scene, load_scene, parse_override
 
     overrides = dict(parse_override(text) for text in args.overrides)
     overrides.update(extra or {})
@@ -256,16 +256,16 @@ def _cmd_scenes(args: argparse.Namespace, lang: str) -> None:
 
 
 def _say(lang: str, key: str, **fields) -> None:
-    from oceanboat.i18n import translate
+    from oceanboat.scene.i18n import translate
 
     print(translate(key, lang, **fields))
 
 
 def _cmd_render(args: argparse.Namespace, lang: str) -> None:
-    from oceanboat import cluster
-    from oceanboat.outputs import check_image_path
-    from oceanboat.params import parse_count
-    from oceanboat.rendering import render
+    from oceanboat.jobs import cluster
+    from oceanboat.rendering.outputs import check_image_path
+    from oceanboat.rendering.renderer import render
+    from oceanboat.scene.params import parse_count
 
     output = check_image_path(args.output)
     if args.aovs and output.suffix.lower() == ".png":
@@ -274,7 +274,7 @@ def _cmd_render(args: argparse.Namespace, lang: str) -> None:
     workers = parse_count(args.workers, "--workers", 1, cluster.MAX_LOCAL_WORKERS)
     if args.dask is None:
         if workers is not None:
-            from oceanboat.errors import ParameterError
+            from oceanboat.scene.errors import ParameterError
 
             raise ParameterError("--workers", workers, "workers_local_only")
         result = render(scene, progress=None)  # a bar over the bands, on a terminal
@@ -285,7 +285,7 @@ def _cmd_render(args: argparse.Namespace, lang: str) -> None:
         finally:
             cluster.close_client(client)
     if result.nonfinite_pixels:
-        from oceanboat.i18n import translate
+        from oceanboat.scene.i18n import translate
 
         print(translate("nonfinite", lang, count=result.nonfinite_pixels), file=sys.stderr)
     result.save(output)
@@ -298,13 +298,13 @@ def _cmd_render(args: argparse.Namespace, lang: str) -> None:
 
 def _check_aovs_exr(exr: Path) -> None:
     """The EXR written next to a PNG by ``--aovs`` may replace only an earlier oceanboat EXR."""
-    from oceanboat.errors import ParameterError
-    from oceanboat.outputs import check_output_path
+    from oceanboat.rendering.outputs import check_output_path
+    from oceanboat.scene.errors import ParameterError
 
     check_output_path(exr, "--aovs")
     if exr.exists():
         try:
-            from oceanboat.outputs import read_exr_header
+            from oceanboat.rendering.outputs import read_exr_header
 
             ours = "oceanboat_scene" in read_exr_header(exr)
         except Exception:  # not an EXR at all
@@ -315,12 +315,12 @@ def _check_aovs_exr(exr: Path) -> None:
 
 def _cmd_validate(args: argparse.Namespace, lang: str) -> None:
     if args.save:
-        from oceanboat.outputs import check_output_path
+        from oceanboat.rendering.outputs import check_output_path
 
         check_output_path(args.save, "--save")
     scene = _scene(args)
     if args.save:
-        from oceanboat.scene import save_scene
+        from oceanboat.scene.model import save_scene
 
         save_scene(scene, args.save)
         _say(lang, "saved", path=args.save)
@@ -329,9 +329,9 @@ def _cmd_validate(args: argparse.Namespace, lang: str) -> None:
 
 def _cmd_new(args: argparse.Namespace, lang: str) -> None:
     """``oceanboat new FILE.toml``: a commented starter scene; an existing file is kept."""
-    from oceanboat.errors import ParameterError
-    from oceanboat.outputs import atomic_write_bytes, check_output_path
-    from oceanboat.starter import starter_text
+    from oceanboat.rendering.outputs import atomic_write_bytes, check_output_path
+    from oceanboat.scene.errors import ParameterError
+    from oceanboat.scene.starter import starter_text
 
     path = check_output_path(args.file, "FILE.toml")
     if path.suffix.lower() != ".toml":
@@ -343,8 +343,8 @@ def _cmd_new(args: argparse.Namespace, lang: str) -> None:
 
 
 def _cmd_sun(args: argparse.Namespace, lang: str) -> None:
-    from oceanboat.params import Param, check_value
-    from oceanboat.sun import sun_position
+    from oceanboat.scene.params import Param, check_value
+    from oceanboat.sky.sun import sun_position
 
     when = check_value("--datetime", args.datetime, Param("datetime", ""))
     check_value("--lat", args.lat, Param("float", "", low=-90.0, high=90.0))
@@ -359,9 +359,9 @@ def _cmd_sun(args: argparse.Namespace, lang: str) -> None:
 
 
 def _cmd_boat(args: argparse.Namespace, lang: str) -> None:
-    from oceanboat.boat import export_boat
-    from oceanboat.outputs import check_output_path
-    from oceanboat.scene_boat import boat_export_meshes
+    from oceanboat.boat.meshes import export_boat
+    from oceanboat.boat.scene_boat import boat_export_meshes
+    from oceanboat.rendering.outputs import check_output_path
 
     check_output_path(args.output)
     scene = _scene(args)
@@ -371,7 +371,7 @@ def _cmd_boat(args: argparse.Namespace, lang: str) -> None:
 
 
 def _cmd_params(args: argparse.Namespace, lang: str) -> None:
-    from oceanboat.scene import describe_parameters
+    from oceanboat.scene.model import describe_parameters
 
     rows = describe_parameters()
     if args.json:
@@ -407,11 +407,11 @@ def allowed_text(row: dict) -> str:
 
 def _cmd_animate(args: argparse.Namespace, lang: str) -> None:
     """``oceanboat animate``: ``--frames/--dt/--fps`` as TOML values (the scene names animation.<name>)."""
-    from oceanboat.animation import animate
-    from oceanboat.cluster import MAX_LOCAL_WORKERS
-    from oceanboat.outputs import check_output_path
-    from oceanboat.params import parse_count
-    from oceanboat.scene import parse_override
+    from oceanboat.jobs.animation import animate
+    from oceanboat.jobs.cluster import MAX_LOCAL_WORKERS
+    from oceanboat.rendering.outputs import check_output_path
+    from oceanboat.scene.model import parse_override
+    from oceanboat.scene.params import parse_count
 
     check_output_path(args.output, folder=True)
     if args.video:
@@ -421,7 +421,7 @@ def _cmd_animate(args: argparse.Namespace, lang: str) -> None:
     scene = _scene(args, extra)
     workers = parse_count(args.workers, "--workers", 1, MAX_LOCAL_WORKERS)
     if workers is not None and args.dask not in (None, "local"):
-        from oceanboat.errors import ParameterError
+        from oceanboat.scene.errors import ParameterError
 
         raise ParameterError("--workers", workers, "workers_local_only")
     result = animate(scene, args.output, video=args.video, resume=args.resume, progress=True,
@@ -434,9 +434,9 @@ def _cmd_animate(args: argparse.Namespace, lang: str) -> None:
 
 def _cmd_compare(args: argparse.Namespace, lang: str) -> None:
     """``oceanboat compare``: ``--spp`` / ``--ref-spp`` parsed here, the comparison in the library."""
-    from oceanboat.comparison import REF_SPP_RANGE, SPP_RANGE, compare
-    from oceanboat.outputs import check_output_path
-    from oceanboat.params import parse_count
+    from oceanboat.jobs.comparison import REF_SPP_RANGE, SPP_RANGE, compare
+    from oceanboat.rendering.outputs import check_output_path
+    from oceanboat.scene.params import parse_count
 
     check_output_path(args.output, folder=True)
     spp = parse_count(args.spp, "--spp", *SPP_RANGE)
@@ -446,8 +446,8 @@ def _cmd_compare(args: argparse.Namespace, lang: str) -> None:
 
 
 def _cmd_export(args: argparse.Namespace, lang: str) -> None:
-    from oceanboat.export import export_scene
-    from oceanboat.outputs import check_output_path
+    from oceanboat.jobs.export import export_scene
+    from oceanboat.rendering.outputs import check_output_path
 
     check_output_path(args.output, folder=True)
     path = export_scene(_scene(args), args.output, progress=None)  # a bar, on a terminal
@@ -457,11 +457,11 @@ def _cmd_export(args: argparse.Namespace, lang: str) -> None:
 
 def _cmd_dataset(args: argparse.Namespace, lang: str) -> None:
     """``oceanboat dataset``: parse ``-n``, ``--seed``, ``--vary``, ``--workers``; build the scene; run."""
-    from oceanboat.cluster import MAX_LOCAL_WORKERS
-    from oceanboat.datasets import MAX_IMAGES, dataset
-    from oceanboat.errors import ParameterError
-    from oceanboat.outputs import check_output_path
-    from oceanboat.params import parse_count
+    from oceanboat.jobs.cluster import MAX_LOCAL_WORKERS
+    from oceanboat.jobs.datasets import MAX_IMAGES, dataset
+    from oceanboat.rendering.outputs import check_output_path
+    from oceanboat.scene.errors import ParameterError
+    from oceanboat.scene.params import parse_count
 
     check_output_path(args.output, folder=True)
     n = parse_count(args.n, "-n", 1, MAX_IMAGES)
@@ -472,7 +472,7 @@ def _cmd_dataset(args: argparse.Namespace, lang: str) -> None:
     scene = _scene(args)
     vary = None
     if args.vary is not None:
-        from oceanboat.vary import load_vary
+        from oceanboat.jobs.vary import load_vary
 
         vary = load_vary(args.vary, scene)
     result = dataset(scene, n, args.output, seed=seed, vary=vary, resume=args.resume, exr=not args.no_exr,
@@ -481,8 +481,8 @@ def _cmd_dataset(args: argparse.Namespace, lang: str) -> None:
 
 
 def _cmd_bench(args: argparse.Namespace, lang: str) -> None:
-    from oceanboat.bench import run_bench
-    from oceanboat.outputs import check_output_path
+    from oceanboat.jobs.bench import run_bench
+    from oceanboat.rendering.outputs import check_output_path
 
     check_output_path(args.output, folder=True)
 
@@ -516,7 +516,7 @@ EXIT_TERMINATED = 143
 
 
 def _error(lang: str, text: str) -> int:
-    from oceanboat.i18n import translate
+    from oceanboat.scene.i18n import translate
 
     print(f"oceanboat: {translate('error_prefix', lang)}: {text}", file=sys.stderr)
     return EXIT_USAGE
@@ -529,8 +529,8 @@ def main(argv: list[str] | None = None) -> int:
     no traceback); 130 after Ctrl-C, 143 after SIGTERM (temporary files
     removed, child processes ended).
     """
-    from oceanboat.errors import OceanboatError
-    from oceanboat.i18n import translate
+    from oceanboat.scene.errors import OceanboatError
+    from oceanboat.scene.i18n import translate
 
     argv = list(sys.argv[1:] if argv is None else argv)
     lang = detect_language(_language_from_argv(argv))
@@ -538,7 +538,7 @@ def main(argv: list[str] | None = None) -> int:
         args = build_parser(lang).parse_args(argv)
     import signal
 
-    from oceanboat.cleanup import exit_cleanly_on_signals
+    from oceanboat.jobs.cleanup import exit_cleanly_on_signals
 
     messages = {signal.SIGINT: f"oceanboat: {translate('interrupted', lang)}",
                 signal.SIGTERM: f"oceanboat: {translate('terminated', lang)}"}

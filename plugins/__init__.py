@@ -1,7 +1,7 @@
 """oceanboat's Mitsuba plugins, installed as ``oceanboat.plugins``.
 
 Call :func:`register` after ``mi.set_variant(...)`` (or use
-:func:`oceanboat.runtime.load_mitsuba`, which does both). It registers, for the
+:func:`oceanboat.rendering.runtime.load_mitsuba`, which does both). It registers, for the
 current variant:
 
 * ``whitted`` — the Whitted ray-tracing integrator (:mod:`.whitted`);

@@ -1,6 +1,6 @@
 """The water's noise in Dr.Jit, evaluated inside the render kernel.
 
-The same functions as the numpy reference :mod:`oceanboat.noise` (read its
+The same functions as the numpy reference :mod:`oceanboat.sea.noise` (read its
 docstring for the maths), written with ``mi.Float`` / ``mi.Int32`` /
 ``mi.UInt32`` arithmetic so that they trace into the kernel: no loop over
 lanes; the loop over octaves is unrolled in Python at trace time. Integer
@@ -19,7 +19,7 @@ import drjit as dr
 import mitsuba as mi
 import numpy as np
 
-from oceanboat.noise import LATTICE_LIMIT, PERLIN_PERMUTATION
+from oceanboat.sea.noise import LATTICE_LIMIT, PERLIN_PERMUTATION
 
 
 def _hash_core(n):
@@ -190,7 +190,7 @@ def gradient_noise(x, y, perm):
 
 @dataclass
 class KernelLattice:
-    """An :class:`oceanboat.noise.OctaveLattice` as opaque Dr.Jit scalars.
+    """An :class:`oceanboat.sea.noise.OctaveLattice` as opaque Dr.Jit scalars.
 
     Opaque, so that new values (wind, time) change memory, not the kernel.
     """
@@ -231,7 +231,7 @@ def fractal_noise(x, y, lattices, *, kind: str = "value", smoothing: bool = True
     lattices
         List of :class:`KernelLattice`.
     kind, smoothing
-        As :func:`oceanboat.noise.fractal_noise`.
+        As :func:`oceanboat.sea.noise.fractal_noise`.
     perm
         :func:`permutation_table` (gradient noise only).
     weights

@@ -34,7 +34,7 @@ Perlin bump water (:monosp:`perlin_water`)
    - Elias's neighbour smoothing of the value noise. (Default: true)
  * - amplitude
    - |float|
-   - Height a [m] of the bump field y = a·H(x, z); ``oceanboat.water``
+   - Height a [m] of the bump field y = a·H(x, z); ``oceanboat.sea.water``
      derives it from the wind (Cox & Munk 1954). (Default: 0.05)
  * - wind_angle
    - |float|
@@ -105,11 +105,11 @@ import math
 import drjit as dr
 import mitsuba as mi
 import numpy as np
+
 from oceanboat.plugins import noise_kernel, rough_water
 from oceanboat.plugins.attributes import ATTRIBUTES
-
-from oceanboat.noise import octave_lattices
-from oceanboat.water import FADE_END, FADE_START, MIN_COS, UNIT_SLOPE_VARIANCE, octave_drift
+from oceanboat.sea.noise import octave_lattices
+from oceanboat.sea.water import FADE_END, FADE_START, MIN_COS, UNIT_SLOPE_VARIANCE, octave_drift
 
 #: Smallest unresolved mean-square slope with the roughness on (keeps the lobe glossy).
 MIN_VARIANCE = 2e-5

@@ -38,7 +38,7 @@ straight-through transparency and shadow), ka = 1, no specular lobe.
         'reflectance': {'type': 'rgb', 'value': [0.70, 0.69, 0.65]},
         'transmittance': {'type': 'rgb', 'value': [0.17, 0.17, 0.16]},
 
-Out-of-range constants raise :class:`oceanboat.errors.ParameterError` naming
+Out-of-range constants raise :class:`oceanboat.scene.errors.ParameterError` naming
 ``sailcloth.<name>`` (``mi.load_dict`` re-raises it as a ``RuntimeError``).
 """
 
@@ -47,7 +47,7 @@ from __future__ import annotations
 import drjit as dr
 import mitsuba as mi
 
-from oceanboat.errors import ParameterError
+from oceanboat.scene.errors import ParameterError
 
 from .attributes import ATTRIBUTES
 

@@ -111,10 +111,10 @@ import math
 import drjit as dr
 import mitsuba as mi
 import numpy as np
+
 from oceanboat.plugins import rough_water
 from oceanboat.plugins.attributes import ATTRIBUTES
-
-from oceanboat import jit_buffers
+from oceanboat.rendering import jit_buffers
 
 #: Footprint/wavelength ratios between which a cascade fades out (as the noise water's octaves).
 FADE_START, FADE_END = 0.25, 1.0
@@ -195,7 +195,7 @@ class SpectralWater(mi.BSDF):
                 setattr(self, name, value)
             dr.make_opaque(value)
         # Aligned and evaluated before the render traces them, or the kernel changes at
-        # every update (oceanboat.jit_buffers).
+        # every update (oceanboat.rendering.jit_buffers).
         self.data = [t if isinstance(t, mi.TensorXf) else jit_buffers.opaque(mi.TensorXf, t)
                      for t in self.data]
         dr.make_opaque(*self.data)

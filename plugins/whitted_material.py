@@ -78,10 +78,10 @@ for the ``whitted`` integrator (``normal`` is the bumped world-space shading
 normal, on the side of the geometric normal; with ``fresnel`` true, ``kt``
 reports 1 − kd − ks, the surface's shadow transparency).
 
-Out-of-range values raise :class:`oceanboat.errors.ParameterError` naming
+Out-of-range values raise :class:`oceanboat.scene.errors.ParameterError` naming
 ``whitted_material.<name>``; ``mi.load_dict`` re-raises it as a
 ``RuntimeError`` with that text, so scene code validates first
-(:func:`oceanboat.materials.check_material`).
+(:func:`oceanboat.boat.materials.check_material`).
 
 .. tabs::
 
@@ -97,7 +97,7 @@ from __future__ import annotations
 import drjit as dr
 import mitsuba as mi
 
-from oceanboat.errors import ParameterError
+from oceanboat.scene.errors import ParameterError
 
 from .attributes import ATTRIBUTES
 

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from oceanboat.rig import loft
+from oceanboat.boat.rig import loft
 
 LENGTH, BEAM, DEPTH = 12.0, 3.8, 2.0  # m: overall, at the sheer, keel to sheer amidships
 SHEER_RISE = 0.5  # m: the sheer's rise at the bow

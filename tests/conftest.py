@@ -9,7 +9,7 @@ import pytest
 @pytest.fixture(scope="session")
 def mi():
     """Mitsuba with ``llvm_ad_rgb`` set and oceanboat's plugins registered."""
-    from oceanboat.runtime import load_mitsuba
+    from oceanboat.rendering.runtime import load_mitsuba
 
     return load_mitsuba("llvm_ad_rgb")
 

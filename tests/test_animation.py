@@ -1,4 +1,4 @@
-"""Animations (oceanboat.animation): poses, resumable frame files, renders, videos, the CLI.
+"""Animations (oceanboat.jobs.animation): poses, resumable frame files, renders, videos, the CLI.
 
 The rendering tests use tiny frames (32×18 px, 2 spp) so the file stays
 under a minute; the kill-and-resume test runs the real command in a
@@ -20,9 +20,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from oceanboat.animation import animate, frame_poses, frame_scene
-from oceanboat.errors import OceanboatError, ParameterError
-from oceanboat.frames import (
+from oceanboat.jobs.animation import animate, frame_poses, frame_scene
+from oceanboat.jobs.frames import (
     complete_frames,
     frame_digits,
     frame_path,
@@ -31,8 +30,9 @@ from oceanboat.frames import (
     remove_stale_temporaries,
     write_frame,
 )
-from oceanboat.scene import Animation, Boat, Camera, Scene, Sun, Water, Wind
-from oceanboat.video import write_video
+from oceanboat.jobs.video import write_video
+from oceanboat.scene.errors import OceanboatError, ParameterError
+from oceanboat.scene.model import Animation, Boat, Camera, Scene, Sun, Water, Wind
 
 SIZE = (16, 12)  # (width, height) of the test frames
 
@@ -189,7 +189,7 @@ TINY = {"render.width": 32, "render.height": 18, "render.spp": 2, "animation.dt"
 
 
 def tiny_scene(**overrides):
-    from oceanboat.scene import apply_overrides, default_scene
+    from oceanboat.scene.model import apply_overrides, default_scene
 
     return apply_overrides(default_scene(), {**TINY, **overrides})
 
@@ -203,7 +203,7 @@ def test_update_gives_the_image_of_a_fresh_renderer(mi):
     # What Renderer.update changes (boat, water time, moving sun, following
     # camera) must be all that differs: frame 3 reached by updates equals frame
     # 3 loaded directly. This is what makes resumed frames match.
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     s = tiny_scene(**{"animation.frames": 4, "animation.sun_moves": True,
                       "animation.dt": 60.0, "camera.follow_boat": True})
@@ -221,11 +221,11 @@ def test_update_gives_the_image_of_a_fresh_renderer(mi):
 def test_later_frames_reuse_one_render_kernel(mi):
     # Frames 2..N of the spectral sea (waves, boat pose, foam, wake) must launch the render
     # kernel the first update compiled: a value baked in as a literal, or a buffer whose
-    # alignment changes from frame to frame (oceanboat.jit_buffers), gives a new kernel and a
+    # alignment changes from frame to frame (oceanboat.rendering.jit_buffers), gives a new kernel and a
     # compile at every frame (measured before the fix: 4 distinct kernels in 5 frames).
     import drjit as dr
 
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     s = tiny_scene(**{"animation.frames": 5, "animation.dt": 0.5})
     assert s.water.model == "spectral" and s.water.wake
@@ -250,7 +250,7 @@ def test_later_frames_reuse_one_render_kernel(mi):
 
 
 def test_jit_buffers_are_64_byte_aligned_copies():
-    from oceanboat.jit_buffers import ALIGNMENT, aligned
+    from oceanboat.rendering.jit_buffers import ALIGNMENT, aligned
 
     for offset in range(4):  # numpy's own buffers start at 16-byte boundaries
         values = np.arange(40, dtype=np.float32)[offset:offset + 36].reshape(3, 3, 4)

@@ -18,14 +18,14 @@ def test_public_names_resolve(name):
 def test_functions_are_not_shadowed_by_their_modules():
     # Importing a submodule sets an attribute of the package: no module may be
     # named like a public function.
-    import oceanboat.animation  # noqa: F401
-    import oceanboat.comparison  # noqa: F401
-    import oceanboat.export  # noqa: F401
-    import oceanboat.rendering  # noqa: F401
+    import oceanboat.jobs.animation  # noqa: F401
+    import oceanboat.jobs.comparison  # noqa: F401
+    import oceanboat.jobs.export  # noqa: F401
+    import oceanboat.rendering.renderer  # noqa: F401
 
     for name in ("render", "animate", "compare", "export_scene"):
         assert callable(getattr(oceanboat, name)), name
-    assert oceanboat.animate.__module__ == "oceanboat.animation"
+    assert oceanboat.animate.__module__ == "oceanboat.jobs.animation"
 
 
 def test_import_is_light():

@@ -22,7 +22,7 @@ MAX_FUNCTION_LINES = 80
 #: one grows, and each is to be split when its file is free (issue 15).
 LONG_FUNCTIONS_ALLOWED = {
     ("plugins/whitted.py", "sample"): 121,    # the glint's hidden-emitter slot and the slope/foam AOVs
-    ("oceanboat/water.py", "water_bsdf_dict"): 95,  # its checks split out; 55 of its lines are the docstring
+    ("oceanboat/sea/water.py", "water_bsdf_dict"): 95,  # its checks split out; 55 of its lines are the docstring
 }
 
 
@@ -103,8 +103,8 @@ def test_every_module_imports(mi, name):
 
 def test_the_graph_sees_function_level_imports():
     graph = import_graph()
-    assert "oceanboat.scene_boat" in graph["oceanboat.pose"]  # imported inside functions only
-    assert "oceanboat.film" in graph["oceanboat.outputs"]
+    assert "oceanboat.boat.scene_boat" in graph["oceanboat.boat.pose"]  # imported inside functions only
+    assert "oceanboat.rendering.film" in graph["oceanboat.rendering.outputs"]
 
 
 def test_no_import_cycles():
@@ -152,3 +152,114 @@ def test_the_allow_list_holds_only_long_functions():
     lengths = dict(_function_lengths())
     stale = [key for key in LONG_FUNCTIONS_ALLOWED if lengths.get(key, 0) <= MAX_FUNCTION_LINES]
     assert stale == [], "split: remove it from LONG_FUNCTIONS_ALLOWED"
+
+
+# --- The layout (SPEC §21): subpackages by concept, the old flat paths kept by one alias table ---
+
+#: What the top of ``oceanboat/`` may hold besides its subpackages.
+TOP_LEVEL_FILES = {"__init__.py", "__main__.py", "_version.py", "_aliases.py", "cli.py"}
+#: The subpackages (and the package data) at the top of ``oceanboat/``.
+TOP_LEVEL_FOLDERS = {"scene", "sky", "sea", "boat", "rendering", "jobs", "data"}
+
+
+def test_the_top_level_holds_only_the_entry_points_and_the_subpackages():
+    # oceanboat.plugins and oceanboat.scenes are plugins/ and scenes/ (pyproject's package-dir);
+    # a checkout may link them in: links are not the package's own files.
+    entries = [p for p in (ROOT / "oceanboat").iterdir() if not p.is_symlink() and p.name != "__pycache__"]
+    assert {p.name for p in entries if p.is_file()} == TOP_LEVEL_FILES
+    folders = {p.name for p in entries if p.is_dir()}
+    assert folders == TOP_LEVEL_FOLDERS
+    for name in folders - {"data"}:
+        assert (ROOT / "oceanboat" / name / "__init__.py").is_file(), name
+
+
+def test_pyproject_ships_every_subpackage():
+    import tomllib
+
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["setuptools"]
+    packages = set(config["packages"])
+    on_disk = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "oceanboat").rglob("__init__.py")}
+    assert on_disk <= packages
+    assert {"oceanboat.plugins", "oceanboat.scenes"} <= packages
+
+
+def _aliases():
+    from oceanboat._aliases import ALIASES
+
+    return ALIASES
+
+
+@pytest.mark.parametrize("old", sorted(_aliases()))
+def test_an_old_module_path_is_the_new_module(mi, old):
+    new = importlib.import_module(_aliases()[old])
+    assert importlib.import_module(old) is new
+    parent, _, leaf = old.rpartition(".")
+    assert getattr(importlib.import_module(parent), leaf) is new
+    assert new.__name__ == _aliases()[old]  # pickles name the new path
+
+
+def test_the_alias_table_names_no_file():
+    for old, new in _aliases().items():
+        assert not (ROOT / Path(*old.split("."))).with_suffix(".py").exists(), f"{old} is both a file and an alias"
+        assert new in MODULES, f"{old} → {new}: no such module"
+
+
+def test_from_an_old_path_imports_the_same_objects():
+    from oceanboat.noise import hash_noise
+
+    from oceanboat.sea.noise import hash_noise as new_hash_noise
+
+    assert hash_noise is new_hash_noise
+    from oceanboat.rendering import Renderer, render  # noqa: F401 (were oceanboat.rendering's)
+    from oceanboat.scene import Scene, apply_overrides, default_scene  # noqa: F401 (were oceanboat.scene's)
+    from oceanboat.scene.model import Scene as ModelScene
+
+    assert Scene is ModelScene
+    assert importlib.import_module("oceanboat.scene").errors is importlib.import_module("oceanboat.scene.errors")
+
+
+def test_no_module_imports_an_old_path():
+    old = {name for name in _aliases()}
+    used = {name: sorted(targets & old) for name, targets in _old_imports().items() if targets & old}
+    assert used == {}
+
+
+def _old_imports() -> dict[str, set[str]]:
+    """Every module's imports, old names counted as modules (which the graph would drop)."""
+    found = {}
+    for name, path in MODULES.items():
+        targets = set()
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                targets.update(alias.name for alias in node.names)
+            elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+                targets.add(node.module)
+                targets.update(f"{node.module}.{alias.name}" for alias in node.names)
+        found[name] = targets
+    return found
+
+
+#: Dotted names in the docs that are no module path: a file name, SPEC §15's placeholder.
+NOT_MODULE_PATHS = {"oceanboat.png", "oceanboat.waves"}
+
+
+def _documented_paths() -> list[str]:
+    import re
+
+    texts = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")), ROOT.parent / "shared" / "SPEC.md"]
+    found = {m for p in texts if p.exists() for m in re.findall(r"\boceanboat(?:\.[A-Za-z_]\w*)+", p.read_text())}
+    return sorted(found - NOT_MODULE_PATHS)
+
+
+@pytest.mark.parametrize("dotted", _documented_paths())
+def test_every_documented_path_resolves(mi, dotted):
+    parts = dotted.split(".")
+    for i in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:i]))
+        except ImportError:
+            continue
+        for attr in parts[i:]:
+            obj = getattr(obj, attr)
+        return
+    pytest.fail(f"{dotted} does not import")

@@ -16,10 +16,10 @@ import math
 import numpy as np
 import pytest
 
-from oceanboat import atmosphere as air
-from oceanboat import mitsuba_scene as ms
-from oceanboat.rendering import Renderer
-from oceanboat.scene import apply_overrides, default_scene
+from oceanboat.rendering import mitsuba_scene as ms
+from oceanboat.rendering.renderer import Renderer
+from oceanboat.scene.model import apply_overrides, default_scene
+from oceanboat.sky import atmosphere as air
 
 
 def test_koschmieder_contrast_at_the_visibility_is_two_percent():
@@ -167,7 +167,7 @@ def test_a_far_boat_fades_into_the_horizon(mi, integrator):
 
 
 def test_export_states_the_haze_as_a_difference():
-    from oceanboat.export import haze_note
+    from oceanboat.jobs.export import haze_note
 
     assert haze_note(default_scene().replace("atmosphere.aerial_perspective", False)) == ""
     note = haze_note(apply_overrides(default_scene(), {"atmosphere.aerial_perspective": True,
@@ -179,7 +179,7 @@ def test_export_states_the_skys_horizon_band_as_a_difference(tmp_path):
     """The exported sunsky is the map alone: the XML and the manifest say so; the constant sky has no note."""
     import json
 
-    from oceanboat.export import export_scene, sky_note
+    from oceanboat.jobs.export import export_scene, sky_note
 
     assert sky_note(default_scene().replace("sky.model", "constant")) == ""
     scene = apply_overrides(default_scene(), {"render.width": 16, "render.height": 9, "render.spp": 1})

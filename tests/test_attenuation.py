@@ -5,7 +5,7 @@ area emitter transmits exp(−a·d) of the sky when its material has ``attenuati
 a: measured as the mean pixel of the slab render over that of the same render
 without absorption, for two values of a·d, under ``whitted``, under ``volpath``
 with the interior medium that oceanboat gives the shape for ``path``
-(:func:`oceanboat.mitsuba_scene.absorbing_medium`), and under ``hazy_path``.
+(:func:`oceanboat.rendering.mitsuba_scene.absorbing_medium`), and under ``hazy_path``.
 """
 
 from __future__ import annotations
@@ -15,9 +15,9 @@ import math
 import numpy as np
 import pytest
 
-from oceanboat import mitsuba_scene as ms
-from oceanboat.errors import ParameterError
-from oceanboat.scene import apply_overrides, default_scene
+from oceanboat.rendering import mitsuba_scene as ms
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.model import apply_overrides, default_scene
 
 #: Slab thickness [m] and the two optical depths a·d tested.
 THICKNESS = 0.25
@@ -88,6 +88,7 @@ def test_a_fresnel_glass_slab_transmits_exp_minus_a_d_of_its_clear_self(mi, inte
 def test_shadow_rays_through_an_absorbing_slab(mi):
     """Whitted's shadow ray through a kt = 1 slab of optical depth a·d carries exp(−a·d)."""
     import drjit as dr
+
     from oceanboat.plugins.whitted import WhittedIntegrator
 
     integrator = WhittedIntegrator(mi.Properties())
@@ -132,7 +133,7 @@ def test_bad_attenuation_is_refused(value):
 def test_the_export_writes_the_absorbing_medium_and_volpath(mi, tmp_path):
     import xml.etree.ElementTree as ET
 
-    from oceanboat import export
+    from oceanboat.jobs import export
 
     scene = apply_overrides(default_scene(), {
         "boat.model": "seed", "water.model": "noise", "atmosphere.aerial_perspective": False,

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from oceanboat import bench
+from oceanboat.jobs import bench
 
 
 def test_linear_fit_recovers_a_line():

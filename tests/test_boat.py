@@ -1,4 +1,4 @@
-"""Tests of oceanboat.boat: invariants against trimesh's own checks and analytic values."""
+"""Tests of oceanboat.boat.meshes: invariants against trimesh's own checks and analytic values."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import trimesh
 from scipy.spatial import cKDTree
 from trimesh.intersections import mesh_plane, slice_faces_plane
 
-from oceanboat.boat import (
+from oceanboat.boat.meshes import (
     DEFAULT_MASS_KG,
     MAST_FRACTION,
     SAIL_THICKNESS,
@@ -25,7 +25,7 @@ from oceanboat.boat import (
     place_boat,
     submerged_volume,
 )
-from oceanboat.errors import ParameterError
+from oceanboat.scene.errors import ParameterError
 
 #: Relative tolerance of lengths that the construction sets exactly.
 EXACT = 1e-9
@@ -333,7 +333,7 @@ def test_mass_that_cannot_float_is_refused(mass):
 
 
 def test_the_scene_refuses_a_mass_the_hull_cannot_float():
-    from oceanboat.scene import default_scene
+    from oceanboat.scene.model import default_scene
 
     with pytest.raises(ParameterError) as info:
         default_scene().replace("boat.model", "seed").replace("boat.mass", 1e7)
@@ -414,7 +414,7 @@ def test_geometry_refuses_sizes_it_cannot_build(changes):
     ({"sail_width": 5.9}, "boat.sail_width", "number_range"),  # mast would overhang the stern
 ])
 def test_scene_names_the_broken_relation(changes, parameter, key):
-    from oceanboat.scene import apply_overrides, default_scene
+    from oceanboat.scene.model import apply_overrides, default_scene
 
     with pytest.raises(ParameterError) as info:
         apply_overrides(default_scene(), {"boat.model": "seed", **{f"boat.{k}": v for k, v in changes.items()}})
@@ -424,7 +424,7 @@ def test_scene_names_the_broken_relation(changes, parameter, key):
 
 
 def test_constraint_messages_name_the_other_parameter():
-    from oceanboat.scene import default_scene
+    from oceanboat.scene.model import default_scene
 
     with pytest.raises(ParameterError) as info:
         default_scene().replace("boat.model", "seed").replace("boat.nose_length", 6.0)

@@ -164,7 +164,7 @@ def test_boat_export_bad_suffix(tmp_path, capsys):
 
 
 def test_render_png_and_exr_with_aovs(tmp_path):
-    from oceanboat.outputs import read_exr
+    from oceanboat.rendering.outputs import read_exr
 
     output = tmp_path / "tiny.png"
     result = run_cli("render", "-o", str(output), "--aovs", *TINY)

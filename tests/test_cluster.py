@@ -1,4 +1,4 @@
-"""oceanboat.cluster: frames and bands rendered on a local Dask cluster (SPEC §13)."""
+"""oceanboat.jobs.cluster: frames and bands rendered on a local Dask cluster (SPEC §13)."""
 
 from __future__ import annotations
 
@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from oceanboat import cluster
-from oceanboat.animation import animate
-from oceanboat.errors import OceanboatError, ParameterError
-from oceanboat.scene import apply_overrides, default_scene
+from oceanboat.jobs import cluster
+from oceanboat.jobs.animation import animate
+from oceanboat.scene.errors import OceanboatError, ParameterError
+from oceanboat.scene.model import apply_overrides, default_scene
 
 SMALL = {"render.width": 48, "render.height": 27, "render.spp": 4, "animation.frames": 4,
          "animation.dt": 0.5, "camera.follow_boat": True}
@@ -34,7 +34,7 @@ def test_animation_on_two_workers_is_the_animation_of_one_process(tmp_path):
 
 
 def test_bands_on_two_workers_are_the_rows_of_one_process(mi):
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     scene = apply_overrides(default_scene(), {**SMALL, "render.aovs": True})
     client = cluster.open_client("local", 2)

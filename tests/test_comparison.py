@@ -1,4 +1,4 @@
-"""oceanboat.comparison: metrics on synthetic images, well-formed outputs, consistent mode vs path."""
+"""oceanboat.jobs.comparison: metrics on synthetic images, well-formed outputs, consistent mode vs path."""
 
 from __future__ import annotations
 
@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 
-from oceanboat import comparison as cmp
-from oceanboat.errors import ParameterError
-from oceanboat.params import parse_count
-from oceanboat.scene import apply_overrides, default_scene
+from oceanboat.jobs import comparison as cmp
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.model import apply_overrides, default_scene
+from oceanboat.scene.params import parse_count
 
 #: Tiny scene of the output tests (48×27 pixels).
 TINY = {"render.width": 48, "render.height": 27}
@@ -80,7 +80,7 @@ def tiny_comparison(mi, tmp_path_factory):
 def test_compare_writes_well_formed_outputs(tiny_comparison):
     from PIL import Image
 
-    from oceanboat.outputs import read_exr
+    from oceanboat.rendering.outputs import read_exr
 
     out, result = tiny_comparison
     metrics = json.loads((out / "metrics.json").read_text())
@@ -128,7 +128,7 @@ def test_consistent_whitted_matches_path_on_water_and_sky(mi, water):
     four standard errors of the two images plus 0.5 % (the tolerance style of
     tests/plugins/test_whitted.py).
     """
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     scene = apply_overrides(default_scene(), {
         "render.width": 64, "render.height": 36, "boat.position": [0.0, 200.0],

@@ -1,4 +1,4 @@
-"""Datasets (oceanboat.datasets, oceanboat.annotations): COCO masks, horizon, determinism, resume, Dask.
+"""Datasets (oceanboat.jobs.datasets, oceanboat.rendering.annotations): COCO masks, horizon, determinism, resume, Dask.
 
 Renders are tiny (≤ 128×72 px, 1–2 spp). The masks are checked against the
 renderer's own boat AOV rendered with one sample at each pixel centre
@@ -18,11 +18,11 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from oceanboat import annotations as an
-from oceanboat.datasets import dataset, dataset_key, file_paths, image_scene, is_complete, render_image
-from oceanboat.errors import OceanboatError
-from oceanboat.scene import apply_overrides, default_scene
-from oceanboat.vary import default_vary, parse_vary
+from oceanboat.jobs.datasets import dataset, dataset_key, file_paths, image_scene, is_complete, render_image
+from oceanboat.jobs.vary import default_vary, parse_vary
+from oceanboat.rendering import annotations as an
+from oceanboat.scene.errors import OceanboatError
+from oceanboat.scene.model import apply_overrides, default_scene
 
 pytest.importorskip("pycocotools")
 from pycocotools import mask as coco_mask  # noqa: E402
@@ -65,7 +65,7 @@ def test_layout_manifest_and_coco_load(small_set):
 
 
 def test_every_mask_is_the_renderers_boat_aov_and_the_bbox_is_tight(small_set):
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     scene, out, _ = small_set
     coco = COCO(str(out / "instances.json"))
@@ -138,7 +138,7 @@ FLEET_VARY = {"fleet.count": {"dist": "choice", "values": [2]},
 
 
 def test_several_boats_one_annotation_each_from_the_id_aov(tmp_path):
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     scene = tiny(**{"render.width": 128, "render.height": 72, "camera.direction": [0.0, -0.02, -1.0]})
     spec = parse_vary(FLEET_VARY, scene)
@@ -183,7 +183,7 @@ def test_a_boat_outside_the_frame_gets_only_a_hidden_annotation(tmp_path):
 
 
 def test_crests_hide_the_hull_in_the_visible_mask_not_in_the_amodal_one(mi):
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     scene = tiny(**{"render.width": 128, "render.height": 72, "water.model": "spectral", "wind.speed": 18.0,
                     "water.resolution": 128, "camera.position": [0.0, 0.7, 30.0], "camera.direction": [0.0, 0.0, -1.0],
@@ -301,7 +301,7 @@ def test_rle_matches_pycocotools(rng, u_border):
 
 
 def test_K_and_pose_reproduce_mitsubas_rays(mi):
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     scene = tiny(**{"camera.up": [0.1, 1.0, 0.05], "camera.direction": [0.3, -0.1, -1.0], "camera.fov": 60.0})
     renderer = Renderer(scene)

@@ -1,4 +1,4 @@
-"""oceanboat.export: the XML renders in stock Mitsuba (no oceanboat) and agrees with path."""
+"""oceanboat.jobs.export: the XML renders in stock Mitsuba (no oceanboat) and agrees with path."""
 
 from __future__ import annotations
 
@@ -12,10 +12,10 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from oceanboat import export
-from oceanboat import mitsuba_scene as ms
-from oceanboat.scene import apply_overrides
-from oceanboat.scene import default_scene as _default_scene
+from oceanboat.jobs import export
+from oceanboat.rendering import mitsuba_scene as ms
+from oceanboat.scene.model import apply_overrides
+from oceanboat.scene.model import default_scene as _default_scene
 
 #: The first wave's models, which the agreement below was built for: the noise water
 #: (without its roughness hand-off: stock dielectric under normalmap), the seed boat,
@@ -31,7 +31,7 @@ SIZE = {"render.width": 128, "render.height": 72, "render.integrator": "path",
         "render.boat_bsdf": "microfacet", "render.aovs": True}
 SPP = 36
 #: Agreement within noise, per region (boat, water, sky, near water): the mean
-#: absolute difference of the displayed values (oceanboat.outputs.display_rgb)
+#: absolute difference of the displayed values (oceanboat.rendering.outputs.display_rgb)
 #: between the stock render and oceanboat's may exceed that between two
 #: oceanboat renders of different seeds (pure noise) by this factor. Measured at
 #: 128×72: ≤ 1.06 at 36 spp; at 4096 spp 0.98–1.13 (benchmarks/export_agreement.py),
@@ -139,7 +139,7 @@ def test_stock_mitsuba_renders_the_exported_sloop_like_oceanboat_path(mi, export
     """The sloop on the original's water and sky: only the boat differs from the test above.
 
     Stock Mitsuba has no ``sailcloth`` (diffuse transmission): the export writes the
-    sails as ``principledthin`` (:func:`oceanboat.materials.sloop_physical_bsdf_dict`,
+    sails as ``principledthin`` (:func:`oceanboat.boat.materials.sloop_physical_bsdf_dict`,
     ``stock_only``), and oceanboat's reference here renders that same BSDF; the hull,
     deck, spars and rigging are stock BSDFs in both (``roughplastic``, ``diffuse``,
     ``plastic``, ``roughconductor``).
@@ -152,10 +152,10 @@ def test_stock_mitsuba_renders_the_exported_sloop_like_oceanboat_path(mi, export
 
 def _assert_agreement(scene, path, tmp_path):
     """Stock Mitsuba's render of the export ``path`` agrees with oceanboat's of ``scene``, per region."""
-    from oceanboat.comparison import region_masks
-    from oceanboat.llvm import find_llvm
-    from oceanboat.outputs import display_rgb
-    from oceanboat.rendering import Renderer
+    from oceanboat.jobs.comparison import region_masks
+    from oceanboat.rendering.llvm import find_llvm
+    from oceanboat.rendering.outputs import display_rgb
+    from oceanboat.rendering.renderer import Renderer
 
     result = tmp_path / "stock.npy"
     env = {**os.environ, "DRJIT_LIBLLVM_PATH": str(find_llvm())}
@@ -214,7 +214,7 @@ def test_baked_normals_are_the_plugins(mi, exported):
 
 
 def test_export_rejects_an_unknown_water_map(mi, tmp_path):
-    from oceanboat.errors import ParameterError
+    from oceanboat.scene.errors import ParameterError
 
     with pytest.raises(ParameterError, match="water_map"):
         export.export_scene(default_scene(), tmp_path, water_map="displacement")
@@ -224,7 +224,7 @@ def test_textures_travel_with_the_export(mi, tmp_path):
     """A BMP that Mitsuba reads is copied; one it cannot read (32-bit) is written as PNG."""
     from PIL import Image
 
-    from oceanboat import materials
+    from oceanboat.boat import materials
 
     rgba = np.zeros((8, 8, 4), np.uint8)
     rgba[..., 0], rgba[..., 3] = 200, 255
@@ -251,10 +251,10 @@ def test_stock_mitsuba_renders_the_exported_spectral_sea(mi, tmp_path):
     Mitsuba renders it. Stated differences: no displaced geometry (the long waves are only
     in the normals), isotropic roughness. The water's mean agrees within 10 % and the sky's
     within 1 % (measured at 128×72, 36 spp: see the closing note of issue 10)."""
-    from oceanboat.comparison import region_masks
-    from oceanboat.llvm import find_llvm
-    from oceanboat.outputs import display_rgb
-    from oceanboat.rendering import Renderer
+    from oceanboat.jobs.comparison import region_masks
+    from oceanboat.rendering.llvm import find_llvm
+    from oceanboat.rendering.outputs import display_rgb
+    from oceanboat.rendering.renderer import Renderer
 
     scene = apply_overrides(_default_scene(), {**SIZE, "boat.model": "seed", "atmosphere.aerial_perspective": False,
                                                "water.foam": False})

@@ -15,9 +15,9 @@ import math
 import numpy as np
 import pytest
 
-from oceanboat import film, outputs
-from oceanboat.rendering import RenderResult
-from oceanboat.scene import apply_overrides, default_scene
+from oceanboat.rendering import film, outputs
+from oceanboat.rendering.renderer import RenderResult
+from oceanboat.scene.model import apply_overrides, default_scene
 
 #: An orange (a low sun on a sail), linear Rec. 709.
 ORANGE = np.array([1.0, 0.35, 0.05])

@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from oceanboat.errors import ParameterError
-from oceanboat.scene import fixed_changes, load_scene, save_scene, scene_from_dict
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.model import fixed_changes, load_scene, save_scene, scene_from_dict
 
 #: Two sloops side by side on the flat noise water, seen from the south-west.
 TWO = {"render": {"width": 160, "height": 90, "spp": 2, "aovs": True}, "water": {"model": "noise"},
@@ -21,8 +21,8 @@ TWO = {"render": {"width": 160, "height": 90, "spp": 2, "aovs": True}, "water": 
 
 
 def _box(scene):
-    from oceanboat.annotations import camera_model
-    from oceanboat.mitsuba_scene import boat_shapes
+    from oceanboat.rendering.annotations import camera_model
+    from oceanboat.rendering.mitsuba_scene import boat_shapes
 
     vertices = np.concatenate([m.vertices for m in boat_shapes(scene).values()])
     uv, front = camera_model(scene).project(vertices[vertices[:, 1] >= 0.0])
@@ -31,8 +31,8 @@ def _box(scene):
 
 
 def test_two_boats_have_distinct_ids_and_disjoint_masks(mi):
-    from oceanboat.rendering import Renderer
-    from oceanboat.scene_boat import fleet_scenes
+    from oceanboat.boat.scene_boat import fleet_scenes
+    from oceanboat.rendering.renderer import Renderer
 
     scene = scene_from_dict(TWO)
     result = Renderer(scene).render()
@@ -51,7 +51,7 @@ def test_two_boats_have_distinct_ids_and_disjoint_masks(mi):
 
 
 def test_identical_boats_share_one_shapegroup(mi):
-    from oceanboat import mitsuba_scene as ms
+    from oceanboat.rendering import mitsuba_scene as ms
 
     entry = {"model": "sloop", "heading": 10.0}
     scene = scene_from_dict({"fleet": [{**entry, "position": [float(10 * i), 30.0]} for i in range(5)]
@@ -64,8 +64,8 @@ def test_identical_boats_share_one_shapegroup(mi):
 
 
 def test_the_fleet_sails_on_in_animations_and_updates_in_place(mi):
-    from oceanboat.animation import frame_poses, frame_scene
-    from oceanboat.rendering import Renderer
+    from oceanboat.jobs.animation import frame_poses, frame_scene
+    from oceanboat.rendering.renderer import Renderer
 
     scene = scene_from_dict({**TWO, "animation": {"frames": 2, "dt": 3.0},
                              "fleet": [{**TWO["fleet"][0], "model": "seed", "propulsion": "motor",

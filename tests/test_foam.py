@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from oceanboat.scene import default_scene
+from oceanboat.scene.model import default_scene
 from oceanboat.sea import foam
 from oceanboat.sea.spectrum import wind_at_height
 from oceanboat.sea.surface import ocean_for

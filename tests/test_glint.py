@@ -73,7 +73,7 @@ def test_noise_water_hands_its_faded_octaves_to_the_roughness(wind):
 def test_noise_water_without_the_hand_off_is_the_original():
     """water.noise_roughness = false gives the original's smooth Dirac water exactly."""
     import oceanboat
-    from oceanboat.mitsuba_scene import water_bsdf
+    from oceanboat.rendering.mitsuba_scene import water_bsdf
 
     scene = oceanboat.default_scene().replace("water.model", "noise")
     assert water_bsdf(scene)["roughness"] is True

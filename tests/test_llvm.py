@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from oceanboat import llvm
-from oceanboat.errors import LLVMNotFoundError
+from oceanboat.rendering import llvm
+from oceanboat.scene.errors import LLVMNotFoundError
 
 
 @pytest.mark.parametrize("name, version", [

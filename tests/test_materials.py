@@ -1,4 +1,4 @@
-"""oceanboat.materials: the microfacet (stock Mitsuba) form of the Whitted materials."""
+"""oceanboat.boat.materials: the microfacet (stock Mitsuba) form of the Whitted materials."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from oceanboat import materials
-from oceanboat.errors import ParameterError
-from oceanboat.scene import Material, apply_overrides, default_scene
+from oceanboat.boat import materials
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.model import Material, apply_overrides, default_scene
 
 COLOR = (0.7, 0.2, 0.1)
 

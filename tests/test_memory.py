@@ -1,7 +1,7 @@
 """The memory bound (issue 16): where the picture is held never changes a pixel.
 
 ``render.memory_limit`` decides whether the float picture is held in memory
-or memory-mapped from a temporary file (:mod:`oceanboat.memory`); the bands a
+or memory-mapped from a temporary file (:mod:`oceanboat.rendering.memory`); the bands a
 picture is rendered in depend on its size alone. The peak memory of a
 16384×16384 render under both bounds is measured by
 ``benchmarks/bench_memory.py`` (a benchmark, not a timed test).
@@ -12,10 +12,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from oceanboat import memory, outputs
-from oceanboat.errors import ParameterError
-from oceanboat.rendering import Renderer, picture_bands
-from oceanboat.scene import default_scene
+from oceanboat.rendering import memory, outputs
+from oceanboat.rendering.renderer import Renderer, picture_bands
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.model import default_scene
 
 
 def _small(**changes):

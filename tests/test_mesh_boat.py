@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from oceanboat.errors import ParameterError
-from oceanboat.scene import scene_from_dict
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.model import scene_from_dict
 
 ROOT = Path(__file__).resolve().parents[1]
 #: A box barge in glTF's axes: 4 along +Z (the bow), 1.2 wide (X), 1 high (Y), in file units.
@@ -38,7 +38,7 @@ def _scene(path: Path, **boat):
 
 
 def test_an_imported_glb_is_scaled_to_its_length_and_floats_at_its_buoyancy(tmp_path):
-    from oceanboat import mitsuba_scene as ms
+    from oceanboat.rendering import mitsuba_scene as ms
 
     path = _glb(tmp_path / "barge.glb", trimesh.creation.box(BARGE))
     scene = _scene(path, length=8.0, mass=3000.0, heading=90.0)
@@ -54,8 +54,8 @@ def test_an_imported_glb_is_scaled_to_its_length_and_floats_at_its_buoyancy(tmp_
 
 def _silhouette(scene) -> np.ndarray:
     """Pixel centres inside the projection of the boat's part above the water (y ≥ 0)."""
-    from oceanboat import mitsuba_scene as ms
-    from oceanboat.annotations import camera_model
+    from oceanboat.rendering import mitsuba_scene as ms
+    from oceanboat.rendering.annotations import camera_model
 
     camera = camera_model(scene)
     mesh = trimesh.util.concatenate(list(ms.boat_shapes(scene).values()))
@@ -77,7 +77,7 @@ def _silhouette(scene) -> np.ndarray:
 
 
 def test_the_boat_mask_is_the_projected_silhouette(mi, tmp_path):
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     path = _glb(tmp_path / "barge.glb", trimesh.creation.box(BARGE))
     scene = _scene(path, length=8.0, mass=3000.0, heading=60.0)
@@ -94,8 +94,8 @@ def test_the_boat_mask_is_the_projected_silhouette(mi, tmp_path):
 
 
 def test_a_model_that_is_not_watertight_takes_the_stated_fallback(tmp_path):
-    from oceanboat import mesh_boat
-    from oceanboat import mitsuba_scene as ms
+    from oceanboat.boat import mesh_boat
+    from oceanboat.rendering import mitsuba_scene as ms
 
     box = trimesh.creation.box(BARGE)
     open_box = trimesh.Trimesh(box.vertices, box.faces[:-2], process=False)  # one face missing
@@ -109,7 +109,7 @@ def test_a_model_that_is_not_watertight_takes_the_stated_fallback(tmp_path):
 
 
 def test_pbr_factors_become_principled_and_a_phong_fit(tmp_path):
-    from oceanboat import mitsuba_scene as ms
+    from oceanboat.rendering import mitsuba_scene as ms
 
     path = _glb(tmp_path / "steel.glb", trimesh.creation.box(BARGE), color=(0.2, 0.4, 0.6),
                 metallic=1.0, roughness=0.3)
@@ -124,8 +124,8 @@ def test_pbr_factors_become_principled_and_a_phong_fit(tmp_path):
 
 
 def test_the_shipped_motor_vessel_is_watertight_small_and_floats(tmp_path):
-    from oceanboat import mitsuba_scene as ms
-    from oceanboat.scene import load_scene
+    from oceanboat.rendering import mitsuba_scene as ms
+    from oceanboat.scene.model import load_scene
 
     glb = ROOT / "scenes" / "motor_vessel.glb"
     assert glb.stat().st_size < 200_000

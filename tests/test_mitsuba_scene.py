@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from oceanboat import mitsuba_scene as ms
-from oceanboat import sky
-from oceanboat.rendering import Renderer
-from oceanboat.scene import apply_overrides, default_scene
+from oceanboat.rendering import mitsuba_scene as ms
+from oceanboat.rendering.renderer import Renderer
+from oceanboat.scene.model import apply_overrides, default_scene
+from oceanboat.sky import envmap as sky
 
 TINY = {"render.width": 40, "render.height": 24, "render.spp": 2}
 
@@ -94,7 +94,7 @@ def test_passes_and_bands_render_the_same_picture(mi, monkeypatch, max_lanes):
     scene = apply_overrides(default_scene(), {**TINY, "render.spp": 16,
                                               "camera.direction": [0.0, -0.05, 1.0]})
     whole = Renderer(scene).render().image
-    from oceanboat import memory
+    from oceanboat.rendering import memory
 
     monkeypatch.setattr(memory, "MAX_LANES", max_lanes)
     split = Renderer(scene).render().image

@@ -1,4 +1,4 @@
-"""A camera that rides the sea (``camera.mount``, :mod:`oceanboat.mount`): on the boat, on a buoy."""
+"""A camera that rides the sea (``camera.mount``, :mod:`oceanboat.boat.mount`): on the boat, on a buoy."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from oceanboat.mount import buoy_attitude, world_camera, world_scene
-from oceanboat.scene import default_scene
+from oceanboat.boat.mount import buoy_attitude, world_camera, world_scene
+from oceanboat.scene.model import default_scene
 
 #: A regular swell much longer than the buoy (50 m against 1 m) is followed within 1 % of its height.
 BUOY_FOLLOW = 0.01
@@ -61,10 +61,10 @@ def test_buoy_attitude_on_a_regular_swell():
 
 def test_buoy_camera_height_follows_the_swell(monkeypatch):
     """On a regular swell, the buoy camera's height is the surface height at its point plus the lens height."""
-    import oceanboat.pose
+    import oceanboat.boat.pose
 
     _, _, height = _regular_swell()
-    monkeypatch.setattr(oceanboat.pose, "sea_height", height)
+    monkeypatch.setattr(oceanboat.boat.pose, "sea_height", height)
     lens = 1.5
     scene = _sloop(camera__mount="buoy", camera__position=[4.0, lens, 30.0], camera__buoy_diameter=1.0)
     heights = []
@@ -78,10 +78,10 @@ def test_buoy_camera_height_follows_the_swell(monkeypatch):
 
 
 def test_buoy_camera_looks_along_the_tilt(monkeypatch):
-    import oceanboat.pose
+    import oceanboat.boat.pose
 
     k, w, height = _regular_swell()
-    monkeypatch.setattr(oceanboat.pose, "sea_height", height)
+    monkeypatch.setattr(oceanboat.boat.pose, "sea_height", height)
     scene = _sloop(camera__mount="buoy", camera__position=[0.0, 1.5, 0.0], camera__direction=[1.0, 0.0, 0.0])
     t = 0.25 * 2.0 * math.pi / w  # ∂η/∂x = −a k sin(−ωt) > 0: the surface rises toward +x
     cam = world_camera(scene, t)
@@ -91,8 +91,8 @@ def test_buoy_camera_looks_along_the_tilt(monkeypatch):
 
 def _boat_frame_position(frame, cam):
     """The world camera's position in the mount frame of the boat as the renderer places the hull."""
-    from oceanboat.mitsuba_scene import boat_placement
-    from oceanboat.scene_boat import boat_draft
+    from oceanboat.boat.scene_boat import boat_draft
+    from oceanboat.rendering.mitsuba_scene import boat_placement
 
     rot, shift = boat_placement(frame)
     body = rot.T @ (np.asarray(cam.position) - shift)
@@ -101,7 +101,7 @@ def _boat_frame_position(frame, cam):
 
 def test_boat_camera_is_fixed_in_the_boat_frame():
     """Over an animation the camera stays at camera.position in the hull's frame, wherever the hull goes."""
-    from oceanboat.animation import frame_poses, frame_scene
+    from oceanboat.jobs.animation import frame_poses, frame_scene
 
     scene = _sloop(wind__speed=10.0, wind__direction=100.0, boat__heading=10.0, animation__frames=5,
                    animation__dt=0.7, camera__mount="boat", camera__position=list(STERN),
@@ -121,8 +121,8 @@ def test_boat_camera_is_fixed_in_the_boat_frame():
 @pytest.mark.slow
 def test_boat_camera_sees_the_boat_at_the_same_pixel(tmp_path):
     """Four frames of an animation from the stern pulpit: the boat mask's centroid moves < 1 px."""
-    from oceanboat.animation import frame_poses, frame_scene
-    from oceanboat.rendering import Renderer
+    from oceanboat.jobs.animation import frame_poses, frame_scene
+    from oceanboat.rendering.renderer import Renderer
 
     scene = _sloop(wind__speed=10.0, wind__direction=100.0, boat__heading=10.0, animation__frames=4,
                    animation__dt=0.8, camera__mount="boat", camera__position=list(STERN),

@@ -1,11 +1,11 @@
-"""The numpy reference of the water noise (oceanboat.noise), without Mitsuba."""
+"""The numpy reference of the water noise (oceanboat.sea.noise), without Mitsuba."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from oceanboat import noise
+from oceanboat.sea import noise
 
 #: SPEC §6 reference values of the original's hash (computed from its C code).
 HASH_REFERENCE = [((0, 0), -0.2817909838631749), ((1, 0), -0.2263730512931943),

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from oceanboat import outputs
-from oceanboat.errors import ParameterError
+from oceanboat.rendering import outputs
+from oceanboat.scene.errors import ParameterError
 
 
 def test_srgb_transfer_function_reference_values():

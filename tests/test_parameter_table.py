@@ -13,8 +13,8 @@ import datetime as dt
 import numpy as np
 import pytest
 
-from oceanboat.errors import ParameterError
-from oceanboat.scene import apply_overrides, default_scene, parameter_table
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.model import apply_overrides, default_scene, parameter_table
 
 #: Small pictures: what is compared is the loaded scene's parameters, not pixels. The seed boat on
 #: the noise water (stated: the default models are changing while the spectral sea is written).
@@ -83,7 +83,7 @@ def test_every_parameter_states_whether_it_is_updatable():
 def test_update_derives_from_the_table_not_a_list():
     import inspect
 
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     source = inspect.getsource(Renderer.update)
     assert "boat.length" not in source and "fixed_changes" in source
@@ -91,14 +91,14 @@ def test_update_derives_from_the_table_not_a_list():
 
 @pytest.fixture(scope="module")
 def loaded(mi):
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     return Renderer(_base())
 
 
 @pytest.mark.parametrize("name", UPDATABLE)
 def test_update_gives_the_scene_a_fresh_renderer_loads(mi, loaded, name):
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     base = _base()
     new = _changed(base, name)

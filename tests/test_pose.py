@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from oceanboat.pose import (
+from oceanboat.boat.pose import (
     apparent_wind,
     boat_pose,
     heel_angle,
@@ -18,7 +18,7 @@ from oceanboat.pose import (
     waterplane_fit,
     wind_heel,
 )
-from oceanboat.scene import default_scene
+from oceanboat.scene.model import default_scene
 
 #: The SPEC §16 / issue 11 tolerances: a long swell is followed within 5 %, a short wave moves the boat < 10 %.
 FOLLOW_TOLERANCE = 0.05
@@ -157,7 +157,7 @@ def test_pose_is_smooth_in_time():
 
 
 def test_boat_meshes_use_the_pose():
-    from oceanboat.mitsuba_scene import boat_meshes
+    from oceanboat.rendering.mitsuba_scene import boat_meshes
 
     scene = _sloop(wind__speed=12.0, wind__direction=100.0, boat__heading=10.0)
     pose = boat_pose(scene)
@@ -165,7 +165,7 @@ def test_boat_meshes_use_the_pose():
     assert mast.metadata["heel_deg"] == pytest.approx(pose.total_heel)
     top = mast.vertices[np.argmax(mast.vertices[:, 1])]
     # Heeled to port: the masthead leans to port of the centre, i.e. along −(starboard).
-    from oceanboat.frame import compass_to_world
+    from oceanboat.scene.frame import compass_to_world
 
     starboard = compass_to_world(10.0 + 90.0)
     lean = (top - np.array([pose.position[0], 0.0, pose.position[2]])) @ starboard
@@ -173,7 +173,7 @@ def test_boat_meshes_use_the_pose():
 
 
 def test_zero_attitude_placement_is_unchanged():
-    from oceanboat.boat import BoatDimensions, build_boat, place_boat
+    from oceanboat.boat.meshes import BoatDimensions, build_boat, place_boat
 
     meshes = build_boat(BoatDimensions())
     a = place_boat(meshes, (3.0, -2.0), 40.0, 0.3, 10.0)

@@ -7,9 +7,9 @@ import datetime as dt
 import numpy as np
 import pytest
 
-from oceanboat.errors import ParameterError
-from oceanboat.rendering import Renderer
-from oceanboat.scene import apply_overrides, default_scene, describe_parameters
+from oceanboat.rendering.renderer import Renderer
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.model import apply_overrides, default_scene, describe_parameters
 
 #: Parameters drawn at random over their whole range (the rest keep their defaults).
 DRAWN = ("camera.fov", "sun.latitude", "sun.longitude", "sun.rotation", "sun.intensity",

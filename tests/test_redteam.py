@@ -24,7 +24,7 @@ from pathlib import Path
 import pytest
 
 from oceanboat.cli import main
-from oceanboat.scene import describe_parameters
+from oceanboat.scene.model import describe_parameters
 
 TINY = ["--set", "render.width=16", "--set", "render.height=9", "--set", "render.spp=1"]
 
@@ -154,7 +154,7 @@ def test_every_bad_parameter_value_is_refused(name, value, capsys, out):
     ("boat.sloop.mass=40000", ["boat.sloop.mass", "1.315e+04"]),   # more than the hull can float
     ("sun.datetime=\"2024-07-15T17:30:00+25:00\"", ["sun.datetime"]),
     ("sun.datetime=\"2024-02-30T17:30:00+03:00\"", ["sun.datetime"]),
-    # A bound the picture cannot fit, even memory-mapped from disk (oceanboat.memory).
+    # A bound the picture cannot fit, even memory-mapped from disk (oceanboat.rendering.memory).
     ("render.memory_limit=0.1", ["render.memory_limit = 0.1", "needs at least"]),
     ("render.width=16384;render.height=16384;render.memory_limit=1", ["render.memory_limit = 1.0",
                                                                       "16384×16384"]),
@@ -415,7 +415,7 @@ def _good_png() -> bytes:
 def _good_exr(tmp_path: Path, values: float = 0.5) -> bytes:
     import numpy as np
 
-    from oceanboat.outputs import save_exr
+    from oceanboat.rendering.outputs import save_exr
 
     path = tmp_path / "inputs" / f"_good_{values}.exr"
     path.parent.mkdir(exist_ok=True)
@@ -587,7 +587,7 @@ def test_resume_refuses_frames_of_another_scene(capsys, out):
 
 
 def test_a_locked_folder_is_refused_and_untouched(capsys, out):
-    from oceanboat.frames import FolderLock
+    from oceanboat.jobs.frames import FolderLock
 
     frames = out / "frames"
     frames.mkdir()

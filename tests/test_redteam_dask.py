@@ -1,8 +1,8 @@
 """Same scene + seed ⇒ the same picture, on Dask too, whatever the number of workers (issue 16).
 
 The bands of a picture are fixed by its size and samples per pixel
-(:func:`oceanboat.rendering.picture_bands`) and each is seeded by its first
-row (:func:`oceanboat.rendering.band_seed`), so ``--dask --workers 1``,
+(:func:`oceanboat.rendering.renderer.picture_bands`) and each is seeded by its first
+row (:func:`oceanboat.rendering.renderer.band_seed`), so ``--dask --workers 1``,
 ``--workers 2`` and one process write byte-identical files.
 """
 
@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import pytest
 
-from oceanboat import memory, rendering
 from oceanboat.cli import main
+from oceanboat.rendering import memory
+from oceanboat.rendering import renderer as rendering
 
 SETS = ["--set", "render.width=48", "--set", "render.height=27", "--set", "render.spp=2"]
 

@@ -22,8 +22,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from oceanboat.errors import OceanboatError, ParameterError
-from oceanboat.scene import apply_overrides, default_scene
+from oceanboat.scene.errors import OceanboatError, ParameterError
+from oceanboat.scene.model import apply_overrides, default_scene
 
 
 def snapshot(folder: Path) -> dict:
@@ -142,7 +142,7 @@ def test_a_signal_during_a_render_exits_with_one_line_and_no_temporary(number, s
 # ---------------------------------------------------------- locks and resume
 
 def test_a_lock_of_a_dead_run_does_not_block(tmp_path):
-    from oceanboat.frames import FolderLock
+    from oceanboat.jobs.frames import FolderLock
 
     (tmp_path / ".oceanboat.lock").write_text("999999")  # left by a killed run: not locked
     with FolderLock(tmp_path) as lock:
@@ -157,7 +157,7 @@ DEAD_PID = 2**22 + 17
 @pytest.mark.parametrize("name", ["big.exr", "vk.mp4", "frame_0003.png"])
 def test_temporaries_of_killed_runs_are_removed_by_the_next_write(name, tmp_path):
     """A SIGKILL leaves ``.<name>.<pid>.<random><suffix>``: the next write of that file removes it."""
-    from oceanboat.outputs import atomic_write_bytes
+    from oceanboat.rendering.outputs import atomic_write_bytes
 
     suffix = Path(name).suffix
     stale = tmp_path / f".{name}.{DEAD_PID}.k3j2{suffix}"
@@ -179,7 +179,7 @@ def test_ffmpeg_ends_when_its_parent_is_killed(tmp_path):
     """
     script = ("import subprocess, sys, time\n"
               "from pathlib import Path\n"
-              "from oceanboat.video import _start_ffmpeg\n"
+              "from oceanboat.jobs.video import _start_ffmpeg\n"
               "encoder = _start_ffmpeg(Path(sys.argv[1]), 32, 18, 24)\n"
               "holder = subprocess.Popen(['sleep', '60'], pass_fds=(encoder.stdin.fileno(),))\n"
               "print(encoder.pid, holder.pid, flush=True)\n"
@@ -211,7 +211,7 @@ def _alive(pid: int) -> bool:
 
 
 def test_a_second_lock_is_refused(tmp_path):
-    from oceanboat.frames import FolderLock
+    from oceanboat.jobs.frames import FolderLock
 
     with FolderLock(tmp_path), pytest.raises(OceanboatError) as caught, FolderLock(tmp_path):
         pass
@@ -222,7 +222,7 @@ def test_a_second_lock_is_refused(tmp_path):
 def test_frames_of_another_mode_are_not_complete(mode, tmp_path):
     from PIL import Image
 
-    from oceanboat.frames import is_complete_frame
+    from oceanboat.jobs.frames import is_complete_frame
 
     path = tmp_path / "frame_0000.png"
     Image.new(mode, (16, 9)).save(path)
@@ -230,7 +230,7 @@ def test_frames_of_another_mode_are_not_complete(mode, tmp_path):
 
 
 def test_resume_refuses_a_changed_scene(tmp_path):
-    from oceanboat.frames import pending_frames, scene_key, write_frame
+    from oceanboat.jobs.frames import pending_frames, scene_key, write_frame
 
     scene = apply_overrides(default_scene(), {**SMALL, "animation.frames": 3})
     write_frame(tmp_path, 0, 3, np.zeros((18, 32, 3), np.float32), key=scene_key(scene))
@@ -247,7 +247,7 @@ def test_resume_refuses_another_scene_even_before_its_first_frame(tmp_path):
     """A run killed before any frame was complete leaves its manifest: it still decides."""
     import json
 
-    from oceanboat.frames import MANIFEST, pending_frames, scene_key, write_manifest
+    from oceanboat.jobs.frames import MANIFEST, pending_frames, scene_key, write_manifest
 
     scene = apply_overrides(default_scene(), {**SMALL, "animation.frames": 3})
     write_manifest(tmp_path, scene, scene_key(scene))
@@ -264,7 +264,7 @@ def test_resume_refuses_another_scene_even_before_its_first_frame(tmp_path):
 # ---------------------------------------------------------- export, metadata
 
 def test_a_failed_export_leaves_the_earlier_one(mi, tmp_path, monkeypatch):
-    from oceanboat import export
+    from oceanboat.jobs import export
 
     scene = apply_overrides(default_scene(), SMALL)
     target = tmp_path / "stock"
@@ -284,8 +284,8 @@ def test_a_failed_export_leaves_the_earlier_one(mi, tmp_path, monkeypatch):
 def test_exr_metadata_holds_file_names_only(tmp_path, monkeypatch):
     from PIL import Image
 
-    from oceanboat.outputs import read_exr
-    from oceanboat.rendering import RenderResult
+    from oceanboat.rendering.outputs import read_exr
+    from oceanboat.rendering.renderer import RenderResult
 
     secret = tmp_path / "home" / "alice" / "private"
     secret.mkdir(parents=True)
@@ -307,7 +307,7 @@ def test_exr_metadata_holds_file_names_only(tmp_path, monkeypatch):
     {"camera.target": [-1.05, 2.5, 30.0 - 1e-12]},
 ])
 def test_degenerate_but_valid_cameras_render(mi, overrides):
-    from oceanboat.rendering import render
+    from oceanboat.rendering.renderer import render
 
     result = render(apply_overrides(default_scene(), {**SMALL, **overrides}))
     assert result.nonfinite_pixels == 0
@@ -316,7 +316,7 @@ def test_degenerate_but_valid_cameras_render(mi, overrides):
 
 @pytest.mark.parametrize("radius", [2.62e7, 5.1e10])  # the sun disc's angular radius 0.01° and 20°
 def test_the_sun_size_range_renders_finite(mi, radius):
-    from oceanboat.rendering import render
+    from oceanboat.rendering.renderer import render
 
     scene = apply_overrides(default_scene(), {**SMALL, "sun.radius": radius,
                                               "render.integrator": "path"})
@@ -336,7 +336,7 @@ def test_the_api_refuses_none_with_a_type_error(call, tmp_path):
 
 
 def test_renderer_arguments_and_refused_updates(mi):
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     scene = apply_overrides(default_scene(), SMALL)
     renderer = Renderer(scene)
@@ -370,7 +370,7 @@ def test_numpy_values_are_accepted():
 def test_relative_set_paths_are_from_the_current_folder(tmp_path, monkeypatch):
     from PIL import Image
 
-    from oceanboat.scene import load_scene
+    from oceanboat.scene.model import load_scene
 
     (tmp_path / "scenes").mkdir()
     (tmp_path / "scenes" / "s.toml").write_text("[wind]\nspeed = 3\n")
@@ -382,7 +382,7 @@ def test_relative_set_paths_are_from_the_current_folder(tmp_path, monkeypatch):
 
 
 def test_language_variable_comes_first(monkeypatch):
-    from oceanboat.i18n import detect_language
+    from oceanboat.scene.i18n import detect_language
 
     monkeypatch.setenv("LANGUAGE", "ru:en")
     monkeypatch.setenv("LANG", "en_US.UTF-8")

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from oceanboat.rendering import render
-from oceanboat.scene import apply_overrides, default_scene
+from oceanboat.rendering.renderer import render
+from oceanboat.scene.model import apply_overrides, default_scene
 
 #: The original's models, as the first wave's default scene drew them (its pictures).
 ORIGINAL = {"water.model": "noise", "water.noise_roughness": False, "boat.model": "seed",

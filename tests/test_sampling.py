@@ -1,10 +1,10 @@
-"""oceanboat.sampling: sample counts that Mitsuba's multijitter takes exactly."""
+"""oceanboat.rendering.sampling: sample counts that Mitsuba's multijitter takes exactly."""
 
 from __future__ import annotations
 
 import pytest
 
-from oceanboat import sampling
+from oceanboat.rendering import sampling
 
 
 @pytest.mark.parametrize("spp", [1, 2, 3, 5, 7, 16, 32, 128, 131, 187, 1000, 4097, 65536])

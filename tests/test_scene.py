@@ -7,8 +7,8 @@ import math
 
 import pytest
 
-from oceanboat.errors import ParameterError, SceneFileError
-from oceanboat.scene import (
+from oceanboat.scene.errors import ParameterError, SceneFileError
+from oceanboat.scene.model import (
     apply_overrides,
     default_scene,
     describe_parameters,

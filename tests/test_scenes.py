@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from oceanboat.rendering import Renderer
-from oceanboat.scene import apply_overrides, default_scene, load_scene
+from oceanboat.rendering.renderer import Renderer
+from oceanboat.scene.model import apply_overrides, default_scene, load_scene
 
 SCENES = sorted((Path(__file__).resolve().parents[1] / "scenes").glob("*.toml"))
 SMALL = {"render.width": 64, "render.height": 36, "render.spp": 4, "render.aovs": True}

@@ -1,4 +1,4 @@
-"""oceanboat.sea_mesh: the sea as nested annuli, exact hit points near the camera."""
+"""oceanboat.sea.flat_mesh: the sea as nested annuli, exact hit points near the camera."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from oceanboat import sea_mesh
-from oceanboat.scene import apply_overrides, default_scene
+from oceanboat.scene.model import apply_overrides, default_scene
+from oceanboat.sea import flat_mesh as sea_mesh
 
 
 @pytest.mark.parametrize("height", [0.0, 0.3, 2.5, 40.0, 2000.0])
@@ -40,7 +40,7 @@ def test_hit_points_near_the_camera_are_exact(mi):
 
     A single rectangle 2·10⁶ m wide was off by 7.5 cm (median) 14–20 m away.
     """
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     scene = apply_overrides(default_scene(), {"render.width": 64, "render.height": 36,
                                               "water.model": "noise"})

@@ -18,11 +18,11 @@ from unittest import mock
 import numpy as np
 import pytest
 
-from oceanboat import mitsuba_scene as ms
-from oceanboat import sky as skymod
-from oceanboat import twilight
-from oceanboat.scene import default_scene
-from oceanboat.sun import sun_rgb_irradiance
+from oceanboat.rendering import mitsuba_scene as ms
+from oceanboat.scene.model import default_scene
+from oceanboat.sky import envmap as skymod
+from oceanboat.sky import twilight
+from oceanboat.sky.sun import sun_rgb_irradiance
 
 LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 #: Largest relative difference, per direction and channel, of the baked map from sunsky.
@@ -98,7 +98,7 @@ def _mean_sky(light, sun):
     """Mean upper-hemisphere radiance (solid-angle weighted), the sun's 1° excluded."""
     d = skymod.envmap_directions(*skymod.ENVMAP_SIZE)
     keep = (d[..., 1] > 0) & (d @ sun < math.cos(math.radians(1.0)))
-    theta = np.pi * np.arange(d.shape[0]) / (d.shape[0] - 1)  # envmap rows (oceanboat.sky)
+    theta = np.pi * np.arange(d.shape[0]) / (d.shape[0] - 1)  # envmap rows (oceanboat.sky.envmap)
     w = np.broadcast_to(np.sin(theta)[:, None], d.shape[:2])[keep]
     return float((light.environment[keep] @ LUMINANCE * w).sum() / w.sum())
 

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 import trimesh
 
-from oceanboat import sloop
-from oceanboat.boat import SEA_WATER_DENSITY, export_boat
-from oceanboat.errors import ParameterError
-from oceanboat.scene import default_scene
+from oceanboat.boat import sloop
+from oceanboat.boat.meshes import SEA_WATER_DENSITY, export_boat
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.model import default_scene
 
 #: Relative tolerance of the buoyancy check against trimesh's own clipping (SPEC: 1 %).
 BUOYANCY_RTOL = 0.01
@@ -82,7 +82,7 @@ def _volume_below(mesh: trimesh.Trimesh, level: float) -> float:
     """Volume below y = level by trimesh's clipping and the field F = (x, 0, 0).
 
     The cut plane is horizontal, so it adds nothing to ∮ x·n_x dA: no cap is
-    needed. Independent of :func:`oceanboat.boat.submerged_volume` (its own
+    needed. Independent of :func:`oceanboat.boat.meshes.submerged_volume` (its own
     clipping, F = (0, y, 0)).
     """
     verts, faces = trimesh.intersections.slice_faces_plane(
@@ -185,7 +185,7 @@ def test_render_normals_are_unit_and_face_outward():
 
 @pytest.mark.parametrize("ext", [".glb", ".obj", ".ply"])
 def test_export_names_every_part(tmp_path, ext):
-    from oceanboat.mitsuba_scene import boat_export_meshes
+    from oceanboat.rendering.mitsuba_scene import boat_export_meshes
 
     scene = default_scene().replace("boat.model", "sloop")
     path = export_boat(boat_export_meshes(scene), tmp_path / f"sloop{ext}")
@@ -223,7 +223,7 @@ def test_parameters_out_of_range_are_refused(key, value):
 
 
 def test_the_sloop_is_the_default_and_the_seed_boat_stays_selectable():
-    from oceanboat import mitsuba_scene as ms
+    from oceanboat.rendering import mitsuba_scene as ms
 
     scene = default_scene()
     assert scene.boat.model == "sloop"
@@ -233,7 +233,7 @@ def test_the_sloop_is_the_default_and_the_seed_boat_stays_selectable():
 
 @pytest.mark.parametrize("physical", [False, True])
 def test_sloop_bsdfs_load(mi, physical):
-    from oceanboat.materials import sloop_bsdf_dicts
+    from oceanboat.boat.materials import sloop_bsdf_dicts
 
     dicts = sloop_bsdf_dicts(_params(), sloop.RENDER_SHAPES, physical=physical)
     for name, bsdf in dicts.items():
@@ -246,7 +246,7 @@ def test_sloop_bsdfs_load(mi, physical):
 @pytest.mark.parametrize(("integrator", "boat_bsdf"), [("whitted", "phong"),
                                                        ("path", "microfacet")])
 def test_sloop_renders_and_updates_in_place(mi, integrator, boat_bsdf):
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     scene = (default_scene().replace("boat.model", "sloop")
              .replace("render.width", 48).replace("render.height", 27)

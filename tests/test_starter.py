@@ -5,8 +5,8 @@ from __future__ import annotations
 import re
 
 from oceanboat.cli import main
-from oceanboat.scene import default_scene, describe_parameters, load_scene
-from oceanboat.starter import starter_text
+from oceanboat.scene.model import default_scene, describe_parameters, load_scene
+from oceanboat.scene.starter import starter_text
 
 
 def test_the_starter_loads_back_as_the_default_scene(tmp_path):

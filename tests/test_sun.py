@@ -1,4 +1,4 @@
-"""Tests of oceanboat.sun against references written elsewhere.
+"""Tests of oceanboat.sky.sun against references written elsewhere.
 
 References: NREL SPA (Reda & Andreas 2004) through pvlib's ``nrel_numpy``
 (a test-only dependency), the SPA paper's worked example, Kasten & Young's
@@ -19,10 +19,10 @@ import pandas as pd
 import pvlib
 import pytest
 
-from oceanboat.errors import ParameterError
-from oceanboat.frame import compass_to_world
-from oceanboat.params import DATETIME_EXAMPLE
-from oceanboat.sun import (
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.frame import compass_to_world
+from oceanboat.scene.params import DATETIME_EXAMPLE
+from oceanboat.sky.sun import (
     REC709_LUMINANCE,
     air_mass,
     direct_normal_irradiance,
@@ -250,7 +250,7 @@ def test_to_dict_is_json():
 
 
 def test_no_mitsuba_import():
-    code = "import sys, oceanboat.sun; sys.exit('mitsuba' in sys.modules or 'drjit' in sys.modules)"
+    code = "import sys, oceanboat.sky.sun; sys.exit('mitsuba' in sys.modules or 'drjit' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
 
 

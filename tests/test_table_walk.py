@@ -14,8 +14,8 @@ import dataclasses
 
 import pytest
 
-from oceanboat.errors import ParameterError
-from oceanboat.scene import Scene, apply_overrides, default_scene, parameter_table, scene_from_dict
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.model import Scene, apply_overrides, default_scene, parameter_table, scene_from_dict
 
 SMALL = {"render.width": 16, "render.height": 9, "boat.model": "seed", "water.model": "noise"}
 #: The seed boat on the noise water: the models whose keys most of the cases are about.
@@ -61,7 +61,7 @@ def _is_cross_field(error: ParameterError, spec) -> bool:
 
 @pytest.mark.parametrize(("name", "value"), CASES, ids=[f"{n}={v}" for n, v in CASES])
 def test_every_allowed_value_is_accepted_by_every_layer(mi, name, value):
-    from oceanboat import mitsuba_scene as ms
+    from oceanboat.rendering import mitsuba_scene as ms
 
     spec = next(s for n, s, _ in parameter_table() if n == name)
     base = SPECTRAL if name in SPECTRAL_KEYS else SMALL
@@ -113,7 +113,7 @@ VALIDATE_RENDER_CASES = {
 
 @pytest.mark.parametrize("case", list(VALIDATE_RENDER_CASES))
 def test_validate_refuses_exactly_what_render_would(mi, tmp_path, case):
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     groups = VALIDATE_RENDER_CASES[case](_files(tmp_path))
     for group, fields in SEED_NOISE.items():

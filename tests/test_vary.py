@@ -1,4 +1,4 @@
-"""vary.toml (oceanboat.vary): parsing against the parameter table, draws, the derived camera angles, errors."""
+"""vary.toml (oceanboat.jobs.vary): parsing against the parameter table, draws, the derived camera angles, errors."""
 
 from __future__ import annotations
 
@@ -10,9 +10,9 @@ import sys
 import numpy as np
 import pytest
 
-from oceanboat.errors import ParameterError
-from oceanboat.scene import default_scene, describe_parameters
-from oceanboat.vary import apply_draws, default_vary, draw_overrides, load_vary, parse_vary
+from oceanboat.jobs.vary import apply_draws, default_vary, draw_overrides, load_vary, parse_vary
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.model import default_scene, describe_parameters
 
 GOOD = {
     "wind.speed": {"dist": "uniform", "low": 2.0, "high": 9.0},
@@ -80,7 +80,7 @@ def test_default_vary_names_only_table_parameters_and_its_draws_validate(base):
 
 @pytest.mark.parametrize("pitch, roll", [(5.0, 0.0), (-3.0, 0.0), (0.0, 10.0), (4.0, -7.0)])
 def test_camera_pitch_and_roll_turn_the_view(base, pitch, roll):
-    from oceanboat.mitsuba_scene import camera_frame
+    from oceanboat.rendering.mitsuba_scene import camera_frame
 
     level = base.replace("camera.direction", [0.0, 0.0, -1.0])
     turned = apply_draws(level, {"camera.pitch": pitch, "camera.roll": roll})
@@ -168,7 +168,7 @@ FLEET = {"fleet.count": {"dist": "uniform", "low": 1, "high": 3},
 
 def _bearing(scene, position):
     """Bearing [deg] of a boat at ``position`` [x, z] from the camera's view, clockwise seen from above."""
-    from oceanboat.mitsuba_scene import camera_frame
+    from oceanboat.rendering.mitsuba_scene import camera_frame
 
     _, _, forward = camera_frame(scene)
     f = np.array([forward[0], forward[2]]) / np.hypot(forward[0], forward[2])
@@ -214,7 +214,8 @@ def test_the_default_vary_can_yield_several_boats_in_view(base):
 
 
 def test_vary_and_scene_agree_on_the_most_fleet_entries():
-    from oceanboat import scene, vary
+    from oceanboat.jobs import vary
+    from oceanboat.scene import model as scene
 
     assert vary.MAX_FLEET == scene.MAX_FLEET
 

@@ -93,7 +93,7 @@ def test_foam_trail_decays_behind_the_stern():
 
 
 def test_track_for_scene():
-    from oceanboat.scene import default_scene
+    from oceanboat.scene.model import default_scene
 
     scene = (default_scene().replace("water.model", "spectral").replace("boat.model", "sloop")
              .replace("wind.speed", 8.0).replace("wind.direction", 100.0))

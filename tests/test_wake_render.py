@@ -64,7 +64,7 @@ def test_every_boat_of_a_fleet_leaves_its_wake():
     from oceanboat.sea.wake import tracks_for
 
     scene = oceanboat.default_scene().replace("wind.speed", 8.0)
-    scene = oceanboat.scene.scene_from_dict({**scene.to_dict(), "fleet": [
+    scene = oceanboat.scene.model.scene_from_dict({**scene.to_dict(), "fleet": [
         {"model": "sloop", "position": [-60.0, -40.0], "heading": 200.0}]})
     tracks = tracks_for(scene)
     assert len(tracks) == 2 and all(t.speed > 1.0 for t in tracks)

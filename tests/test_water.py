@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from oceanboat import noise, water
-from oceanboat.errors import ParameterError
+from oceanboat.scene.errors import ParameterError
+from oceanboat.sea import noise, water
 
 #: SPEC §6 table: v [m/s] → σ² (Cox & Munk 1954, isotropic fit), 3 significant digits.
 COX_MUNK_TABLE = [(2.0, 0.0132), (5.0, 0.0286), (10.0, 0.0542), (14.0, 0.0747)]

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from oceanboat.mount import waterline_frame, world_scene
-from oceanboat.pose import boat_pose
-from oceanboat.scene import default_scene
+from oceanboat.boat.mount import waterline_frame, world_scene
+from oceanboat.boat.pose import boat_pose
+from oceanboat.scene.model import default_scene
 from oceanboat.sea.waterline import SOLE_CLEARANCE, cockpit_well
 
 #: Vertices of the sea mesh over the well with the camera on the stern pulpit (its mesh is fine there).
@@ -43,7 +43,7 @@ def test_sloop_well_is_measured():
 
 def test_no_sea_in_the_cockpit_well():
     """The sea mesh the renderer draws stays below the cockpit's sole (it rose 0.1 m above it before)."""
-    from oceanboat import mitsuba_scene as ms
+    from oceanboat.rendering import mitsuba_scene as ms
     from oceanboat.sea import surface
     from oceanboat.sea.wake import track_for, with_wake
 
@@ -64,7 +64,7 @@ def test_no_sea_in_the_cockpit_well():
 @pytest.mark.parametrize("wind", [0.0, 5.0])
 def test_upright_sea_is_untouched(wind):
     """Upright in light air the sea stays under the sole: the mesh is exactly the sea's."""
-    from oceanboat import mitsuba_scene as ms
+    from oceanboat.rendering import mitsuba_scene as ms
     from oceanboat.sea import surface
 
     scene = default_scene().replace("water.model", "spectral").replace("boat.model", "sloop") \

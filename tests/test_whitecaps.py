@@ -67,8 +67,8 @@ def test_no_foam_in_a_light_breeze_or_when_switched_off():
 
 def test_the_kernel_draws_the_numpy_model():
     """spectral_water's foam attribute at Lagrangian points = oceanboat.sea.foam.foam_coverage."""
-    from oceanboat import mitsuba_scene as ms
-    from oceanboat.runtime import load_mitsuba
+    from oceanboat.rendering import mitsuba_scene as ms
+    from oceanboat.rendering.runtime import load_mitsuba
 
     mi = load_mitsuba("llvm_ad_rgb")
     import drjit as dr

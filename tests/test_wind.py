@@ -1,4 +1,4 @@
-"""Motion models (oceanboat.wind): hand-computed cases for ``seed`` and ``polar``."""
+"""Motion models (oceanboat.boat.wind): hand-computed cases for ``seed`` and ``polar``."""
 
 from __future__ import annotations
 
@@ -6,9 +6,7 @@ import math
 
 import pytest
 
-from oceanboat.errors import ParameterError
-from oceanboat.i18n import MESSAGES
-from oceanboat.wind import (
+from oceanboat.boat.wind import (
     KNOT_MPS,
     BoatState,
     boat_speed,
@@ -21,6 +19,8 @@ from oceanboat.wind import (
     trajectory,
     true_wind_angle,
 )
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.i18n import MESSAGES
 
 # Hand-written test polar (m/s): TWA 50 and 100 deg × TWS 2 and 4 m/s.
 SMALL_POLAR = """\

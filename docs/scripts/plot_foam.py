@@ -18,7 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from oceanboat.scene import default_scene  # noqa: E402
+from oceanboat.scene.model import default_scene  # noqa: E402
 from oceanboat.sea import foam  # noqa: E402
 from oceanboat.sea.surface import ocean_for  # noqa: E402
 

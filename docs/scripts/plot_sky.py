@@ -23,11 +23,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from oceanboat import mitsuba_scene as ms  # noqa: E402
-from oceanboat import sky as skymod  # noqa: E402
-from oceanboat import twilight  # noqa: E402
-from oceanboat.runtime import load_mitsuba  # noqa: E402
-from oceanboat.scene import default_scene  # noqa: E402
+from oceanboat.rendering import mitsuba_scene as ms  # noqa: E402
+from oceanboat.rendering.runtime import load_mitsuba  # noqa: E402
+from oceanboat.scene.model import default_scene  # noqa: E402
+from oceanboat.sky import envmap as skymod  # noqa: E402
+from oceanboat.sky import twilight  # noqa: E402
 
 LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 
@@ -49,7 +49,7 @@ def mean_sky(mi, elevation: float) -> float:
         light = ms.lighting(default_scene().replace("sky.model", "sunsky"), mi)
     d = skymod.envmap_directions(*skymod.ENVMAP_SIZE)
     keep = (d[..., 1] > 0) & (d @ sun < math.cos(math.radians(1.0)))
-    theta = np.pi * np.arange(d.shape[0]) / (d.shape[0] - 1)  # envmap rows (oceanboat.sky)
+    theta = np.pi * np.arange(d.shape[0]) / (d.shape[0] - 1)  # envmap rows (oceanboat.sky.envmap)
     w = np.broadcast_to(np.sin(theta)[:, None], d.shape[:2])[keep]
     return float((light.environment[keep] @ LUMINANCE * w).sum() / w.sum())
 

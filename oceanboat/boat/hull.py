@@ -2,7 +2,7 @@
 
 Builds the boat's hull as one watertight, consistently wound
 :class:`trimesh.Trimesh` with outward vertex normals and UV coordinates, from
-a :class:`oceanboat.boat.BoatDimensions`. The hull is lofted through
+a :class:`oceanboat.boat.meshes.BoatDimensions`. The hull is lofted through
 cross-sections ("stations") along x; each section is a closed ring from the
 keel up the starboard side, across the deck and down the port side. Narrow
 fillet strips along the creases (gunwale, transom edge, stem, keel) carry the
@@ -16,15 +16,15 @@ The **boat frame**, in metres: +x toward the bow, +y up, +z to starboard
 (right-handed). The origin is on the keel line at the middle of the hull's
 length: the hull spans x ∈ [−length/2, length/2], z ∈ [−width/2, width/2] and
 y ∈ [0, board_height], **y = 0 being the lowest point of the keel**.
-:func:`oceanboat.boat.place_boat` moves it to the world frame.
+:func:`oceanboat.boat.meshes.place_boat` moves it to the world frame.
 
 Notes
 -----
 The line functions (:func:`half_breadth`, :func:`deck_height`,
 :func:`keel_height`) take x in metres (a scalar or an array) and return metres.
 Every function takes the dimensions as an argument (checked by
-:meth:`oceanboat.boat.BoatDimensions.check`); this module imports nothing from
-:mod:`oceanboat.boat`, which builds on it. Nothing here imports Mitsuba.
+:meth:`oceanboat.boat.meshes.BoatDimensions.check`); this module imports nothing from
+:mod:`oceanboat.boat.meshes`, which builds on it. Nothing here imports Mitsuba.
 """
 
 from __future__ import annotations
@@ -36,9 +36,9 @@ import trimesh
 
 
 class BoatDimensions(Protocol):
-    """What the hull reads of :class:`oceanboat.boat.BoatDimensions` (sizes in metres).
+    """What the hull reads of :class:`oceanboat.boat.meshes.BoatDimensions` (sizes in metres).
 
-    A protocol, so that this module needs nothing from :mod:`oceanboat.boat` (no import cycle).
+    A protocol, so that this module needs nothing from :mod:`oceanboat.boat.meshes` (no import cycle).
     """
 
     length: float
@@ -210,7 +210,7 @@ def build_hull(dims: BoatDimensions) -> trimesh.Trimesh:
     Parameters
     ----------
     dims
-        Checked boat dimensions (:meth:`oceanboat.boat.BoatDimensions.check`).
+        Checked boat dimensions (:meth:`oceanboat.boat.meshes.BoatDimensions.check`).
 
     Returns
     -------
@@ -392,7 +392,7 @@ def _patch_normals(verts, faces, fillet_face) -> np.ndarray:
 def make_mesh(verts, faces, normals, uv, metadata) -> trimesh.Trimesh:
     """A Trimesh kept exactly as built (no merging), with normals and UVs.
 
-    Shared with :mod:`oceanboat.boat` (mast, sail, placed parts): ``verts``
+    Shared with :mod:`oceanboat.boat.meshes` (mast, sail, placed parts): ``verts``
     (n, 3) and ``normals`` (n, 3) in the mesh's frame, ``faces`` (m, 3) vertex
     ids, ``uv`` (n, 2); ``metadata`` is copied into ``mesh.metadata``.
     """

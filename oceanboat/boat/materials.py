@@ -1,6 +1,6 @@
 """Whitted materials (the original's CSurface) and their Mitsuba BSDF dicts.
 
-A :class:`~oceanboat.scene.Material` (the scene model's ``boat.material``,
+A :class:`~oceanboat.scene.model.Material` (the scene model's ``boat.material``,
 ``boat.sail_material``, ``boat.mast_material``) holds the original's
 coefficients; :func:`check_material` checks them. Two BSDFs can be made of one,
 with a colour or an image texture (``render.boat_bsdf``):
@@ -48,8 +48,8 @@ import math
 from pathlib import Path
 from typing import Any
 
-from oceanboat.errors import ParameterError
-from oceanboat.scene import Boat, Material
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.model import Boat, Material
 
 #: Ranges of the coefficients (inclusive), as the scene model declares them.
 RANGES = {f.name: (f.metadata["param"].low, f.metadata["param"].high)
@@ -86,9 +86,9 @@ def check_material(material: Any, prefix: str = "material") -> None:
         raise ParameterError(f"{prefix}.kd", material.kd, "energy_sum", total=round(total, 6))
 
 
-# The texture checks live in oceanboat.textures (the scene's validation uses them without
+# The texture checks live in oceanboat.boat.textures (the scene's validation uses them without
 # importing the materials); their old names stay importable from here.
-from oceanboat.textures import (  # noqa: E402
+from oceanboat.boat.textures import (  # noqa: E402
     MAX_TEXTURE_BYTES,
     MAX_TEXTURE_PIXELS,
     TEXTURE_SUFFIXES,
@@ -279,7 +279,7 @@ def stock_bsdf_dict(material: Any, *, color, texture: str | Path | None = None,
 
 # --------------------------------------------------------------------------
 # The sloop's finishes (SPEC §17): a Whitted approximation and a physically
-# based BSDF for each render shape of :data:`oceanboat.sloop.RENDER_SHAPES`.
+# based BSDF for each render shape of :data:`oceanboat.boat.sloop.RENDER_SHAPES`.
 
 #: Fraction of the sail colour that Dacron transmits (diffusely), the rest it reflects.
 SAIL_TRANSMISSION = 0.2
@@ -362,7 +362,7 @@ def sloop_bsdf_dicts(sloop: Any, shapes, *, physical: bool, stock_only: bool = F
     sloop
         The scene's ``boat.sloop`` (its colours).
     shapes
-        Names of :data:`oceanboat.sloop.RENDER_SHAPES`.
+        Names of :data:`oceanboat.boat.sloop.RENDER_SHAPES`.
     physical
         True: :func:`sloop_physical_bsdf_dict`; False: ``whitted_material``
         with :data:`SLOOP_WHITTED` (both integrators render it).
@@ -380,7 +380,7 @@ def sloop_bsdf_dicts(sloop: Any, shapes, *, physical: bool, stock_only: bool = F
 
 
 # --------------------------------------------------------------------------
-# An imported boat's glTF PBR factors (``boat.model = "mesh"``, :mod:`oceanboat.mesh_boat`).
+# An imported boat's glTF PBR factors (``boat.model = "mesh"``, :mod:`oceanboat.boat.mesh_boat`).
 
 #: Fresnel reflectance at normal incidence of a dielectric coat (ior 1.5), glTF's 0.04.
 DIELECTRIC_F0 = 0.04

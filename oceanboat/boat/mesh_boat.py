@@ -1,7 +1,7 @@
 """Your own boat: a glTF/GLB, OBJ or PLY mesh as ``boat.model = "mesh"`` (SPEC §17).
 
 :func:`load_mesh_boat` reads the file with trimesh, checks it and turns it into
-the **boat frame** of :mod:`oceanboat.boat` (+x bow, +y up, +z starboard,
+the **boat frame** of :mod:`oceanboat.boat.meshes` (+x bow, +y up, +z starboard,
 x = 0 at mid-length, z = 0 on the centre line of its bounding box, y = 0 at its
 lowest point), scaled so that its length along the bow axis is ``boat.length``.
 
@@ -14,17 +14,17 @@ The map to the boat frame is (x, y, z)_file ↦ (z, y, −x)_boat, a rotation.
 ``metallicFactor``, ``roughnessFactor``; textures are not read) become one render
 shape. OBJ materials give their diffuse colour, PLY vertex colours their mean;
 a part without any is :data:`DEFAULT_COLOR` grey, metallic 0, roughness 0.5.
-:mod:`oceanboat.materials` maps them to Mitsuba's ``principled`` (``path``) and to
+:mod:`oceanboat.boat.materials` maps them to Mitsuba's ``principled`` (``path``) and to
 a Phong fit (``whitted``).
 
 **Draft.** Watertight (after merging coincident vertices): the draft from
 buoyancy, displaced volume × 1025 kg m⁻³ = ``boat.mass``, by bisection
-(:func:`oceanboat.boat.submerged_volume`, as the sloop's). Otherwise the stated
+(:func:`oceanboat.boat.meshes.submerged_volume`, as the sloop's). Otherwise the stated
 fallback: draft = :data:`FALLBACK_DRAFT_FRACTION` × the model's height, with a
 warning that says so. ``boat.draft`` overrides both.
 
 The file is checked at the scene's boundary (:func:`check_mesh_file`): a bad one
-is a :class:`~oceanboat.errors.ParameterError` naming the parameter.
+is a :class:`~oceanboat.scene.errors.ParameterError` naming the parameter.
 """
 
 from __future__ import annotations
@@ -38,8 +38,8 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from oceanboat.boat import SEA_WATER_DENSITY, draft_of_volume, submerged_volume
-from oceanboat.errors import ParameterError
+from oceanboat.boat.meshes import SEA_WATER_DENSITY, draft_of_volume, submerged_volume
+from oceanboat.scene.errors import ParameterError
 
 #: File name endings read (through trimesh).
 MESH_SUFFIXES = (".glb", ".gltf", ".obj", ".ply")
@@ -104,7 +104,7 @@ class MeshBoat:
 
 @dataclass
 class MeshBoatMeshes:
-    """The imported boat's parts as :func:`oceanboat.scene_boat.boat_export_meshes` gives them."""
+    """The imported boat's parts as :func:`oceanboat.boat.scene_boat.boat_export_meshes` gives them."""
 
     hull: trimesh.Trimesh
 
@@ -215,7 +215,7 @@ def _checked_geometry(parts, path: str, parameter: str, length: float):
 
 @functools.lru_cache(maxsize=16)
 def _loaded(path: str, size: int, mtime_ns: int, parameter: str, length: float) -> MeshBoat:
-    from oceanboat.sloop import crease_normals
+    from oceanboat.boat.sloop import crease_normals
 
     parts = _read_parts(path, parameter)
     scale, offset, extent = _checked_geometry(parts, path, parameter, length)

@@ -1,16 +1,16 @@
 """The boat: hull, mast and sail as trimesh meshes; draft from buoyancy; export.
 
 This is the public face of the boat. The hull's lofting, normals and UVs are
-in :mod:`oceanboat.hull`; the mast, the sail, buoyancy, placement and export
+in :mod:`oceanboat.boat.hull`; the mast, the sail, buoyancy, placement and export
 are here.
 
-Frames (see :mod:`oceanboat.frame` for the world frame):
+Frames (see :mod:`oceanboat.scene.frame` for the world frame):
 
 * **Boat frame**: metres, +x toward the bow, +y up, +z to starboard. The
   origin is on the keel line at the middle of the hull's length: the hull spans
   x ∈ [−length/2, length/2], and **y = 0 is the lowest point of the keel**.
 * **World frame**: :func:`place_boat` turns the boat frame with
-  :func:`oceanboat.frame.heading_rotation` (bow to compass ``heading_deg``) and
+  :func:`oceanboat.scene.frame.heading_rotation` (bow to compass ``heading_deg``) and
   moves it so that the keel is ``draft`` metres below the water plane y = 0.
 
 Every mesh has vertex normals (outward), UV coordinates in [0, 1] per part
@@ -30,10 +30,10 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from oceanboat.errors import ParameterError
-from oceanboat.frame import heading_rotation
-from oceanboat.hull import build_hull, deck_height, keel_height, make_mesh, stations
-from oceanboat.outputs import atomic_write_bytes
+from oceanboat.boat.hull import build_hull, deck_height, keel_height, make_mesh, stations
+from oceanboat.rendering.outputs import atomic_write_bytes
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.frame import heading_rotation
 
 #: Side of the mast's square cross-section as a fraction of the hull length
 #: (SPEC §4: "a fixed fraction of the boat length"): 15 cm on a 6 m boat.
@@ -50,7 +50,7 @@ DEFAULT_MASS_KG = 650.0
 def _number(what: str, value, low: float = -math.inf, high: float = math.inf) -> float:
     """``value`` as a float in [low, high], or a plain ValueError about this module's contract.
 
-    The scene's ranges are checked where the scene is read (:mod:`oceanboat.scene`);
+    The scene's ranges are checked where the scene is read (:mod:`oceanboat.scene.model`);
     this guards the geometry only (a finite number where a size or angle must be one).
     """
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
@@ -128,7 +128,7 @@ class BoatDimensions:
         inside the deck, docs/boat.md); sail_height ≤ mast_height;
         sail_width ≤ length × (1 − :data:`MAST_FRACTION`) (the mast, shifted
         back by sail_width/2, stands on the deck). The scene checks its keys
-        against the same relations first (:mod:`oceanboat.scene`).
+        against the same relations first (:mod:`oceanboat.scene.model`).
 
         Raises
         ------
@@ -447,10 +447,10 @@ def place_boat(meshes: BoatMeshes, position_xz=(0.0, 0.0), heading_deg: float = 
     draft
         Depth of the keel below the water plane y = 0 (m).
     rotation_deg
-        Scene rotation (compass azimuth of +x), see :mod:`oceanboat.frame`.
+        Scene rotation (compass azimuth of +x), see :mod:`oceanboat.scene.frame`.
     heel_deg, pitch_deg
         Attitude [deg] (:func:`attitude_rotation`) about the centre of the
-        waterplane, the boat-frame point (0, draft, 0) (:mod:`oceanboat.pose`).
+        waterplane, the boat-frame point (0, draft, 0) (:mod:`oceanboat.boat.pose`).
     heave
         Height [m] of that point above the water plane y = 0.
     """
@@ -467,7 +467,7 @@ def place_boat(meshes: BoatMeshes, position_xz=(0.0, 0.0), heading_deg: float = 
                          "rotation_deg": float(rotation_deg), "heel_deg": float(heel_deg),
                          "pitch_deg": float(pitch_deg), "heave_m": float(heave)})
         placed[name] = make_mesh(verts, mesh.faces, normals, mesh.visual.uv, metadata)
-    # Any model's parts (BoatMeshes, oceanboat.sloop.SloopMeshes) keep their other fields.
+    # Any model's parts (BoatMeshes, oceanboat.boat.sloop.SloopMeshes) keep their other fields.
     return dataclasses.replace(meshes, **placed)
 
 
@@ -493,7 +493,7 @@ def boat_meshes(dims: BoatDimensions | None = None, *, position_xz=(0.0, 0.0),
     boom_angle_deg
         Sail angle, see :func:`build_boat`.
     heel_deg, pitch_deg, heave
-        Attitude and heave on the waves, see :func:`place_boat` (:func:`oceanboat.pose.boat_pose`).
+        Attitude and heave on the waves, see :func:`place_boat` (:func:`oceanboat.boat.pose.boat_pose`).
 
     Raises
     ------
@@ -539,7 +539,7 @@ def _obj_text(parts: dict[str, trimesh.Trimesh]) -> str:
 
 
 def export_boat(meshes: BoatMeshes, path) -> Path:
-    """Write every part (seed: hull, mast, sail; sloop: :data:`oceanboat.sloop.PARTS`)
+    """Write every part (seed: hull, mast, sail; sloop: :data:`oceanboat.boat.sloop.PARTS`)
     to one ``.ply``, ``.obj`` or ``.glb`` file, atomically.
 
     OBJ keeps the parts as named objects (``o hull`` ...) with normals and

@@ -10,24 +10,24 @@ Mounts
 ------
 ``none``
     ``camera.position``, ``direction``, ``target`` and ``up`` are in the world
-    frame (:mod:`oceanboat.frame`: +x north, +y up, +z east).
+    frame (:mod:`oceanboat.scene.frame`: +x north, +y up, +z east).
 ``boat``
     They are in the **mount frame of the boat**: the axes of the boat frame
-    (:mod:`oceanboat.boat`: +x toward the bow, +y up the mast, +z to starboard),
+    (:mod:`oceanboat.boat.meshes`: +x toward the bow, +y up the mast, +z to starboard),
     its origin at the centre of the waterplane (midships, on the waterline of
-    the boat at rest: the point :attr:`oceanboat.pose.BoatPose.position`
+    the boat at rest: the point :attr:`oceanboat.boat.pose.BoatPose.position`
     follows). A camera on the stern pulpit of the 8 m sloop is about
     ``position = [-3.75, 1.9, 0]`` (3.75 m aft of midships, 1.9 m above the
     water), looking forward ``direction = [1, -0.2, 0]``. Every instant the
-    camera takes the boat's pose (:func:`oceanboat.pose.boat_pose`): position,
+    camera takes the boat's pose (:func:`oceanboat.boat.pose.boat_pose`): position,
     heading, heel + roll, pitch and heave, exactly as the hull's vertices do
-    (:func:`oceanboat.boat.placement`), so the boat stays still in the picture.
+    (:func:`oceanboat.boat.meshes.placement`), so the boat stays still in the picture.
 ``buoy``
     A small spar buoy of diameter ``camera.buoy_diameter`` floats at
     ``camera.position``'s (x, z); ``camera.position[1]`` is the height of the
     lens above the buoy's waterline. The buoy heaves with the sea's height
     there and tilts with its slope, both low-pass filtered over its diameter
-    by the hull's waterplane filter (:func:`oceanboat.pose.waterplane_fit` on a
+    by the hull's waterplane filter (:func:`oceanboat.boat.pose.waterplane_fit` on a
     circle of that diameter: the least-squares plane through the heights over
     its waterplane), quasi-static as the boat. It does not turn about the
     vertical: ``direction``, ``target`` and ``up`` are world-frame vectors
@@ -37,7 +37,7 @@ On the noise water (a flat plane y = 0) the boat keeps its heading and
 position only, and a buoy stays level at y = 0.
 
 The boat's pose depends on the camera through the round Earth's drop d²/2R
-(:func:`oceanboat.pose.boat_pose`); the mounted camera takes the pose of the
+(:func:`oceanboat.boat.pose.boat_pose`); the mounted camera takes the pose of the
 boat seen from right above it (no drop), and the picture's boat sits d²/2R
 lower with d the lens's distance from the waterplane's centre: 1.3 µm at 4 m.
 """
@@ -86,7 +86,7 @@ def buoy_attitude(height, x: float, z: float, diameter: float,
     """
     if not diameter > 0:
         raise ValueError(f"buoy diameter must be > 0 m, not {diameter!r}")
-    from oceanboat.pose import waterplane_fit
+    from oceanboat.boat.pose import waterplane_fit
 
     # Heading = the scene rotation puts the "bow" along world +x and "starboard" along +z.
     heave, pitch, roll = waterplane_fit(height, (float(x), float(z)), rotation_deg, diameter, diameter,
@@ -102,7 +102,7 @@ def boat_mount_frame(scene, t: float | None = None) -> tuple[np.ndarray, np.ndar
     A point p of the mount frame (see the module docstring) is at R p + origin
     in the world; a vector v is R v. ``t`` defaults to ``water.time``.
     """
-    from oceanboat.pose import boat_pose
+    from oceanboat.boat.pose import boat_pose
 
     return waterline_frame(scene, boat_pose(_above_boat(scene), t))
 
@@ -110,11 +110,11 @@ def boat_mount_frame(scene, t: float | None = None) -> tuple[np.ndarray, np.ndar
 def waterline_frame(scene, pose) -> tuple[np.ndarray, np.ndarray]:
     """(R, origin) of the scene's boat frame, its origin moved up to the waterplane's centre, at ``pose``.
 
-    The hull's placement (:func:`oceanboat.boat.placement`, as the renderer places
-    it) for a :class:`oceanboat.pose.BoatPose`; a point p of that frame is at R p + origin.
+    The hull's placement (:func:`oceanboat.boat.meshes.placement`, as the renderer places
+    it) for a :class:`oceanboat.boat.pose.BoatPose`; a point p of that frame is at R p + origin.
     """
-    from oceanboat.boat import placement
-    from oceanboat.scene_boat import boat_draft
+    from oceanboat.boat.meshes import placement
+    from oceanboat.boat.scene_boat import boat_draft
 
     draft = boat_draft(scene)
     attitude = ({"heel_deg": pose.total_heel, "pitch_deg": pose.pitch, "heave": pose.position[1]}
@@ -138,7 +138,7 @@ def buoy_frame(scene, t: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     x, z = float(cam.position[0]), float(cam.position[2])
     if scene.water.model != "spectral":
         return np.eye(3), np.array([x, 0.0, z])
-    from oceanboat.pose import sea_height
+    from oceanboat.boat.pose import sea_height
     from oceanboat.sea.surface import ocean_for
 
     t = float(scene.water.time if t is None else t)

@@ -1,8 +1,8 @@
 """The boat's pose on the sea: heave, pitch and roll from the waves; heel and leeway from the wind.
 
 :func:`boat_pose` gives the pose of a scene's boat at a time of the sea's clock
-(SPEC §16). Frames as :mod:`oceanboat.frame` (+x north, +y up, +z east) and
-:mod:`oceanboat.boat` (boat frame +x bow, +y up, +z starboard).
+(SPEC §16). Frames as :mod:`oceanboat.scene.frame` (+x north, +y up, +z east) and
+:mod:`oceanboat.boat.meshes` (boat frame +x bow, +y up, +z starboard).
 
 **Waves (heave, pitch, roll).** The hull floats quasi-statically on the plane
 fitted by least squares to the sea's height at points spread uniformly over its
@@ -51,7 +51,7 @@ C_Lα = 2π A / (2 + √(A² + 4)) with the effective aspect ratio A = 2T²/A_la
 (the hull mirrors the keel), A_lat the underwater profile area and T the
 draft; capped at :data:`LEEWAY_MAX_DEG`. For an 8 m sloop close-hauled this
 gives 2–5°, as velocity prediction programs do. The boat's position follows
-its heading (:mod:`oceanboat.wind`); the leeway turns its wake (the course
+its heading (:mod:`oceanboat.boat.wind`); the leeway turns its wake (the course
 through the water, :func:`oceanboat.sea.wake.track_for`).
 
 On the noise water (``water.model = "noise"``) the sea is the flat plane
@@ -67,12 +67,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from oceanboat.frame import compass_to_world
+from oceanboat.scene.frame import compass_to_world
 from oceanboat.sea.waves import bilinear
 
 #: Density of air [kg m⁻³] (15 °C, sea level).
 RHO_AIR = 1.225
-#: Density of sea water [kg m⁻³] (as :data:`oceanboat.boat.SEA_WATER_DENSITY`).
+#: Density of sea water [kg m⁻³] (as :data:`oceanboat.boat.meshes.SEA_WATER_DENSITY`).
 RHO_WATER = 1025.0
 #: Gravity [m s⁻²].
 G = 9.81
@@ -119,7 +119,7 @@ class BoatPose:
     leeway : float
         Angle of the course through the water from the heading [deg], positive to starboard.
     boom : float
-        Boom angle [deg], positive to starboard (:func:`oceanboat.wind.boom_angle`).
+        Boom angle [deg], positive to starboard (:func:`oceanboat.boat.wind.boom_angle`).
     speed : float
         Boat speed [m/s] (motion model).
     apparent_wind_speed : float
@@ -240,8 +240,8 @@ def _one_side(area: np.ndarray, nz: np.ndarray) -> np.ndarray:
 
 @functools.lru_cache(maxsize=8)
 def _particulars(boat, draft: float) -> HullParticulars:
-    from oceanboat.scene import Scene
-    from oceanboat.scene_boat import boat_export_meshes
+    from oceanboat.boat.scene_boat import boat_export_meshes
+    from oceanboat.scene.model import Scene
 
     parts = boat_export_meshes(Scene(boat=boat)).as_dict()  # boat frame, the waterline at y = 0
     lo, hi = _waterline_bounds(parts["hull"])
@@ -273,11 +273,11 @@ def hull_particulars(scene) -> HullParticulars:
     """The :class:`HullParticulars` of the scene's boat (cached per boat)."""
     import dataclasses
 
-    from oceanboat.scene_boat import boat_draft
+    from oceanboat.boat.scene_boat import boat_draft
 
     # Where the boat is and where it heads do not change its hull: one cache entry per hull
     # (a fleet of identical boats), not per place.
-    from oceanboat.sloop import shape_only
+    from oceanboat.boat.sloop import shape_only
 
     b = scene.boat  # nor do its colours
     hull = dataclasses.replace(b, position=(0.0, 0.0), heading=0.0, sloop=shape_only(b.sloop),
@@ -440,7 +440,7 @@ def lift_slope(aspect_ratio: float) -> float:
 
 def _boat_state(scene, t: float):
     """Speed [m/s] and world (x, z) [m] of the boat at the sea's clock ``t``."""
-    from oceanboat.scene_boat import boat_speed
+    from oceanboat.boat.scene_boat import boat_speed
 
     b = scene.boat
     speed = boat_speed(scene)  # boat.motor_speed under motor, else from the wind
@@ -451,8 +451,8 @@ def _boat_state(scene, t: float):
 
 def wind_heel(scene, speed: float) -> dict:
     """Heel, leeway and apparent wind of the scene's boat sailing at ``speed`` [m/s] (see module docstring)."""
+    from oceanboat.boat.wind import NO_GO_DEG, generic_polar, load_polar, true_wind_angle
     from oceanboat.sea.spectrum import wind_at_height
-    from oceanboat.wind import NO_GO_DEG, generic_polar, load_polar, true_wind_angle
 
     b, w, a = scene.boat, scene.wind, scene.animation
     hull = hull_particulars(scene)
@@ -488,18 +488,18 @@ def boat_pose(scene, t: float | None = None) -> BoatPose:
     """The pose of the scene's boat at the sea's clock ``t`` [s] (default ``water.time``).
 
     The boat sails from ``boat.position`` at ``water.time`` along its heading
-    at the motion model's speed (:mod:`oceanboat.wind`), so ``boat_pose(scene, t)``
+    at the motion model's speed (:mod:`oceanboat.boat.wind`), so ``boat_pose(scene, t)``
     and the pose of the animation frame at that time agree. On the spectral sea
     it rides the waves and heels with the wind; on the noise water it stays level at y = 0.
 
     Parameters
     ----------
-    scene : oceanboat.scene.Scene
+    scene : oceanboat.scene.model.Scene
         A validated scene.
     t : float, optional
         Time [s] on the sea's clock (as :meth:`oceanboat.sea.waves.Ocean.height`'s).
     """
-    from oceanboat.scene_boat import boom_angle as _boom_angle
+    from oceanboat.boat.scene_boat import boom_angle as _boom_angle
 
     t = float(scene.water.time if t is None else t)
     b = scene.boat

@@ -1,6 +1,6 @@
 """The sloop's rig and sails, and the small meshing tools the sloop is made of.
 
-Everything here works in the **boat frame** of :mod:`oceanboat.boat` (metres,
+Everything here works in the **boat frame** of :mod:`oceanboat.boat.meshes` (metres,
 +x bow, +y up, +z starboard) and imports neither Mitsuba nor the scene: the
 callers pass checked numbers. Lengths are metres, angles degrees.
 
@@ -20,7 +20,7 @@ import math
 import numpy as np
 import trimesh
 
-from oceanboat.hull import make_mesh
+from oceanboat.boat.hull import make_mesh
 
 
 def signed_volume(verts: np.ndarray, faces: np.ndarray) -> float:
@@ -138,7 +138,7 @@ def trim_frame(angle_deg):
     """Chord direction and leeward normal of a sail trimmed ``angle_deg`` off the centre line.
 
     The chord runs aft from the luff: (−cos θ, 0, sin θ), so a positive angle
-    puts the leech to starboard, as :func:`oceanboat.wind.boom_angle` does. The
+    puts the leech to starboard, as :func:`oceanboat.boat.wind.boom_angle` does. The
     normal is horizontal, perpendicular to the chord, toward the side the sail
     is trimmed to (starboard for θ ≥ 0): the sail bellies to leeward.
 

@@ -1,10 +1,10 @@
 """The boat a scene describes: its sizes, draft, boom, parts and meshes in its own frame.
 
-Domain adapters from a validated :class:`~oceanboat.scene.Scene` to
-:mod:`oceanboat.boat` and :mod:`oceanboat.sloop`, for the renderer, the CLI,
-the animation and the pose (:mod:`oceanboat.pose`), none of which needs
-Mitsuba for them. (Their old home, :mod:`oceanboat.mitsuba_scene`, keeps
-the names.) The boat posed on the sea is :func:`oceanboat.mitsuba_scene.boat_meshes`.
+Domain adapters from a validated :class:`~oceanboat.scene.model.Scene` to
+:mod:`oceanboat.boat.meshes` and :mod:`oceanboat.boat.sloop`, for the renderer, the CLI,
+the animation and the pose (:mod:`oceanboat.boat.pose`), none of which needs
+Mitsuba for them. (Their old home, :mod:`oceanboat.rendering.mitsuba_scene`, keeps
+the names.) The boat posed on the sea is :func:`oceanboat.rendering.mitsuba_scene.boat_meshes`.
 """
 
 from __future__ import annotations
@@ -12,16 +12,16 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from oceanboat.scene import Scene
+    from oceanboat.scene.model import Scene
 
 #: Ids of the seed boat's shapes (the boat mask AOV keys on the ``boat_`` prefix); the
-#: sloop's are :data:`oceanboat.sloop.RENDER_SHAPES` (see :func:`boat_parts`).
+#: sloop's are :data:`oceanboat.boat.sloop.RENDER_SHAPES` (see :func:`boat_parts`).
 BOAT_PARTS = ("hull", "mast", "sail")
 
 
 def boat_dimensions(scene: Scene):
-    """The scene's :class:`oceanboat.boat.BoatDimensions`."""
-    from oceanboat.boat import BoatDimensions
+    """The scene's :class:`oceanboat.boat.meshes.BoatDimensions`."""
+    from oceanboat.boat.meshes import BoatDimensions
 
     b = scene.boat
     return BoatDimensions(length=b.length, width=b.width, board_height=b.board_height,
@@ -32,7 +32,7 @@ def boat_dimensions(scene: Scene):
 def boat_parts(scene: Scene) -> tuple[str, ...]:
     """Names of the boat's shapes (ids ``boat_<name>``) for ``boat.model``."""
     if scene.boat.model == "sloop":
-        from oceanboat.sloop import RENDER_SHAPES
+        from oceanboat.boat.sloop import RENDER_SHAPES
 
         return tuple(RENDER_SHAPES)
     if scene.boat.model == "mesh":
@@ -41,16 +41,16 @@ def boat_parts(scene: Scene) -> tuple[str, ...]:
 
 
 def mesh_model(scene: Scene):
-    """The scene's imported boat (``boat.model = "mesh"``): a :class:`oceanboat.mesh_boat.MeshBoat`."""
-    from oceanboat.mesh_boat import check_mesh_file
+    """The scene's imported boat (``boat.model = "mesh"``): a :class:`oceanboat.boat.mesh_boat.MeshBoat`."""
+    from oceanboat.boat.mesh_boat import check_mesh_file
 
     return check_mesh_file(scene.boat.mesh, "boat.mesh", scene.boat.length)
 
 
 def boom_angle(scene: Scene) -> float:
-    """The sail's boom angle [deg] for the scene's heading and wind (:func:`oceanboat.wind.boom_angle`)."""
-    from oceanboat.wind import NO_GO_DEG, generic_polar, load_polar
-    from oceanboat.wind import boom_angle as angle
+    """The sail's boom angle [deg] for the scene's heading and wind (:func:`oceanboat.boat.wind.boom_angle`)."""
+    from oceanboat.boat.wind import NO_GO_DEG, generic_polar, load_polar
+    from oceanboat.boat.wind import boom_angle as angle
 
     a = scene.animation
     # The sail luffs inside the same no-go zone that stops the boat.
@@ -66,14 +66,14 @@ def boat_draft(scene: Scene) -> float:
     if b.draft is not None:
         return float(b.draft)
     if b.model == "sloop":
-        from oceanboat.sloop import floating_draft
+        from oceanboat.boat.sloop import floating_draft
 
         return floating_draft(b.sloop, b.sloop.mass)
     if b.model == "mesh":
-        from oceanboat.mesh_boat import mesh_draft
+        from oceanboat.boat.mesh_boat import mesh_draft
 
         return mesh_draft(mesh_model(scene), b.mass)
-    from oceanboat.boat import buoyancy_draft
+    from oceanboat.boat.meshes import buoyancy_draft
 
     return buoyancy_draft(boat_dimensions(scene), b.mass)
 
@@ -82,27 +82,27 @@ def boat_export_meshes(scene: Scene):
     """The boat's parts in its own frame (+x bow, +y up, +z starboard), floating at its draft.
 
     What ``oceanboat boat`` writes: the seed's hull, mast and sail, or the
-    sloop's named parts (:data:`oceanboat.sloop.PARTS`), sails on the centre line.
+    sloop's named parts (:data:`oceanboat.boat.sloop.PARTS`), sails on the centre line.
     """
     b = scene.boat
     if b.model == "sloop":
-        from oceanboat.sloop import sloop_meshes
+        from oceanboat.boat.sloop import sloop_meshes
 
         return sloop_meshes(b.sloop, draft=boat_draft(scene))
     if b.model == "mesh":
-        from oceanboat.mesh_boat import MeshBoatMeshes
+        from oceanboat.boat.mesh_boat import MeshBoatMeshes
 
         hull = mesh_model(scene).hull.copy()
         hull.apply_translation([0.0, -boat_draft(scene), 0.0])
         return MeshBoatMeshes(hull)
-    from oceanboat.boat import boat_meshes as build
+    from oceanboat.boat.meshes import boat_meshes as build
 
     return build(boat_dimensions(scene), draft=b.draft, mass_kg=b.mass)
 
 
 def boat_speed(scene: Scene) -> float:
     """Speed [m/s] of the scene's boat: ``boat.motor_speed`` under motor, else from the wind."""
-    from oceanboat.wind import boat_speed as sailing_speed
+    from oceanboat.boat.wind import boat_speed as sailing_speed
 
     b, w, a = scene.boat, scene.wind, scene.animation
     if b.propulsion == "motor":
@@ -126,7 +126,7 @@ def fleet_at(scene: Scene, t: float) -> tuple:
     """The fleet ``t`` seconds on: each entry moved along its heading at its own speed."""
     import dataclasses
 
-    from oceanboat.frame import compass_to_world
+    from oceanboat.scene.frame import compass_to_world
 
     moved = []
     for sub in fleet_scenes(scene):

@@ -4,17 +4,17 @@
 (``docs/sloop.md`` draws them): length overall, beam, freeboard, canoe-body
 draft, sheer, rocker, deadrise and flare; the fin keel, the rudder, the
 coachroof and the rig are placed as fractions of the length, so the boat
-scales. The rig and sail meshing is in :mod:`oceanboat.rig`.
+scales. The rig and sail meshing is in :mod:`oceanboat.boat.rig`.
 
-Frames (as :mod:`oceanboat.boat`): the **boat frame** is metres, +x bow, +y up,
+Frames (as :mod:`oceanboat.boat.meshes`): the **boat frame** is metres, +x bow, +y up,
 +z starboard; x = 0 is the middle of the length overall and **y = 0 the lowest
-point of the keel**, so :func:`oceanboat.boat.place_boat` floats the sloop at a
+point of the keel**, so :func:`oceanboat.boat.meshes.place_boat` floats the sloop at a
 draft (keel depth below the water) exactly as it floats the seed boat. The
 lines are written in the *design* frame, y = 0 at the design waterline (DWL),
 and moved up by :func:`keel_bottom_depth` at the end.
 
 Parameters come as one object with the attributes of the scene's
-``boat.sloop`` group (:class:`oceanboat.scene.Sloop`), already checked; this
+``boat.sloop`` group (:class:`oceanboat.scene.model.Sloop`), already checked; this
 module raises plain ``ValueError`` about its own contract only.
 
 Every watertight part (hull, keel, rudder, coachroof, mast, boom, rigging) is
@@ -32,9 +32,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import trimesh
 
-from oceanboat import rig
-from oceanboat.boat import SEA_WATER_DENSITY, submerged_volume
-from oceanboat.hull import make_mesh
+from oceanboat.boat import rig
+from oceanboat.boat.hull import make_mesh
+from oceanboat.boat.meshes import SEA_WATER_DENSITY, submerged_volume
 
 #: Assert the invariants of every closed part where it is built (tests set it).
 STRICT = False
@@ -688,7 +688,7 @@ def build_sloop(p, boom_angle_deg: float = 0.0) -> SloopMeshes:
     p
         Checked sloop parameters (the scene's ``boat.sloop``; hashable).
     boom_angle_deg
-        Boom angle [deg], positive to starboard (:func:`oceanboat.wind.boom_angle`);
+        Boom angle [deg], positive to starboard (:func:`oceanboat.boat.wind.boom_angle`);
         the jib follows (:func:`jib_angle_deg`). The topology does not depend on it.
     """
     if not math.isfinite(boom_angle_deg):
@@ -866,7 +866,7 @@ def sloop_meshes(p, *, position_xz=(0.0, 0.0), heading_deg: float = 0.0,
                  draft: float | None = None, mass_kg: float | None = None,
                  boom_angle_deg: float = 0.0, rotation_deg: float = 0.0, heel_deg: float = 0.0,
                  pitch_deg: float = 0.0, heave: float = 0.0) -> SloopMeshes:
-    """Build, float and place a sloop (world frame), as :func:`oceanboat.boat.boat_meshes`.
+    """Build, float and place a sloop (world frame), as :func:`oceanboat.boat.meshes.boat_meshes`.
 
     Parameters
     ----------
@@ -874,16 +874,16 @@ def sloop_meshes(p, *, position_xz=(0.0, 0.0), heading_deg: float = 0.0,
         Checked sloop parameters (``boat.sloop``).
     position_xz, heading_deg, rotation_deg
         World (x, z) [m] of the boat frame's origin, compass heading of the bow
-        [deg], scene rotation [deg] (:func:`oceanboat.boat.place_boat`).
+        [deg], scene rotation [deg] (:func:`oceanboat.boat.meshes.place_boat`).
     draft
         Depth of the keel's lowest point below the water [m]; None: from
         :func:`floating_draft` with ``mass_kg`` (default ``p.mass``).
     boom_angle_deg
         See :func:`build_sloop`.
     heel_deg, pitch_deg, heave
-        Attitude and heave on the waves (:func:`oceanboat.boat.place_boat`).
+        Attitude and heave on the waves (:func:`oceanboat.boat.meshes.place_boat`).
     """
-    from oceanboat.boat import place_boat
+    from oceanboat.boat.meshes import place_boat
 
     depth = draft if draft is not None else floating_draft(
         p, float(p.mass if mass_kg is None else mass_kg))

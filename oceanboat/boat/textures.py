@@ -1,7 +1,7 @@
 """Texture files: which images oceanboat accepts, decoded in full before Mitsuba sees them.
 
 :func:`check_texture` is the scene's boundary check (a file that passes is
-one Mitsuba reads); :mod:`oceanboat.materials` builds the texture dicts.
+one Mitsuba reads); :mod:`oceanboat.boat.materials` builds the texture dicts.
 Nothing here imports the scene model or Mitsuba.
 """
 
@@ -12,7 +12,7 @@ import struct
 import zlib
 from pathlib import Path
 
-from oceanboat.errors import ParameterError
+from oceanboat.scene.errors import ParameterError
 
 #: File name endings accepted for textures.
 TEXTURE_SUFFIXES = (".bmp", ".png", ".jpg", ".jpeg", ".exr")

@@ -1,6 +1,6 @@
 """Boat motion with the wind: the original's ``seed`` model and a ``polar`` model.
 
-Conventions (see :mod:`oceanboat.frame` for the world frame, +x north, +y up,
+Conventions (see :mod:`oceanboat.scene.frame` for the world frame, +x north, +y up,
 +z east, and the scene rotation ``rotation_deg``):
 
 * the **wind direction** ``wind_from_deg`` is the compass direction the wind
@@ -41,8 +41,8 @@ from pathlib import Path
 
 import numpy as np
 
-from oceanboat.errors import ParameterError
-from oceanboat.frame import compass_to_world
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.frame import compass_to_world
 
 #: Metres per second in one knot (1 international nautical mile = 1852 m per hour).
 KNOT_MPS = 1852.0 / 3600.0
@@ -66,7 +66,7 @@ MOTION_MODELS = ("polar", "seed")
 #: Header first cells of a polar CSV and the speed unit [m/s] each declares.
 POLAR_UNITS = {"twa_deg/tws_kn": KNOT_MPS, "twa_deg/tws_mps": 1.0}
 
-# Upper bound of animation.frames, as in oceanboat.scene.Animation.
+# Upper bound of animation.frames, as in oceanboat.scene.model.Animation.
 _MAX_FRAMES = 100_000
 
 
@@ -463,7 +463,7 @@ def step(state: BoatState, *, wind_speed: float, wind_from_deg: float, dt: float
     dt
         Time step [s], finite and > 0 (``animation.dt``).
     rotation_deg
-        Scene rotation [deg] (``sun.rotation``; see :mod:`oceanboat.frame`):
+        Scene rotation [deg] (``sun.rotation``; see :mod:`oceanboat.scene.frame`):
         turns the compass heading into a world direction.
     """
     dt = _check_positive(dt, "dt")

@@ -3,19 +3,19 @@
 An animation of ``animation.frames`` frames, ``animation.dt`` seconds apart,
 changes per frame only what moves (SPEC §5):
 
-* the boat's pose (position, heading, boom) from :mod:`oceanboat.wind`;
+* the boat's pose (position, heading, boom) from :mod:`oceanboat.boat.wind`;
 * the water's time, ``water.time + t``, so the pattern drifts and evolves;
 * the sun's clock, ``sun.datetime + t``, when ``animation.sun_moves``;
 * the camera, fixed, or translated with the boat when ``camera.follow_boat``
   (a tracking shot: the boat stays at the same place in the frame), or riding
-  the boat or a buoy (``camera.mount``, :mod:`oceanboat.mount`: the Renderer
+  the boat or a buoy (``camera.mount``, :mod:`oceanboat.boat.mount`: the Renderer
   turns each frame's scene into its world camera at that frame's time).
 
-The frames are files of :mod:`oceanboat.frames` (atomic, resumable);
+The frames are files of :mod:`oceanboat.jobs.frames` (atomic, resumable);
 :func:`animate` renders them: it loads the Mitsuba scene once
-(:class:`oceanboat.rendering.Renderer`) and changes it in place for each
+(:class:`oceanboat.rendering.renderer.Renderer`) and changes it in place for each
 further frame, so the compiled kernels are reused, or hands them to Dask
-(:mod:`oceanboat.cluster`); :func:`oceanboat.video.write_video` assembles
+(:mod:`oceanboat.jobs.cluster`); :func:`oceanboat.jobs.video.write_video` assembles
 them into an MP4 or a GIF. The pose helpers import no Mitsuba. See
 ``docs/animation.md``.
 """
@@ -27,8 +27,8 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from oceanboat.errors import OceanboatError, ParameterError
-from oceanboat.frames import (  # FrameTiming: its old home was here
+from oceanboat.boat.wind import BoatState, initial_state, trajectory
+from oceanboat.jobs.frames import (  # FrameTiming: its old home was here
     FolderLock,
     FrameTiming,
     frame_digits,
@@ -40,9 +40,9 @@ from oceanboat.frames import (  # FrameTiming: its old home was here
     write_frame,
     write_manifest,
 )
-from oceanboat.progress import progress_bar
-from oceanboat.video import check_video_path, write_video
-from oceanboat.wind import BoatState, initial_state, trajectory
+from oceanboat.jobs.video import check_video_path, write_video
+from oceanboat.rendering.progress import progress_bar
+from oceanboat.scene.errors import OceanboatError, ParameterError
 
 
 @dataclass(frozen=True)
@@ -88,9 +88,9 @@ def frame_poses(scene) -> list[FramePose]:
     Parameters
     ----------
     scene
-        A validated :class:`oceanboat.scene.Scene`, or a nested mapping with
+        A validated :class:`oceanboat.scene.model.Scene`, or a nested mapping with
         the structure of a scene file (validated here with
-        :func:`oceanboat.scene.scene_from_dict`).
+        :func:`oceanboat.scene.model.scene_from_dict`).
 
     Returns
     -------
@@ -99,7 +99,7 @@ def frame_poses(scene) -> list[FramePose]:
     Deterministic.
     """
     if isinstance(scene, Mapping):
-        from oceanboat.scene import scene_from_dict
+        from oceanboat.scene.model import scene_from_dict
 
         scene = scene_from_dict(dict(scene))
     _check_scene(scene)
@@ -133,7 +133,7 @@ def _motor_states(scene, states: list[BoatState]) -> list[BoatState]:
     """``states`` (the sailing model's clock and boom) with the motor's speed and positions."""
     import dataclasses
 
-    from oceanboat.frame import compass_to_world
+    from oceanboat.scene.frame import compass_to_world
 
     b = scene.boat
     bow = compass_to_world(b.heading, 0.0, scene.sun.rotation)
@@ -145,7 +145,7 @@ def _motor_states(scene, states: list[BoatState]) -> list[BoatState]:
 
 
 def _check_scene(scene) -> None:
-    from oceanboat.scene import Scene
+    from oceanboat.scene.model import Scene
 
     if not isinstance(scene, Scene):
         raise TypeError(f"scene must be an oceanboat Scene (or a dict of a scene file), "
@@ -231,7 +231,7 @@ def frame_scene(scene, pose: FramePose, *, draft: float | None = None):
                                  target=pose.camera_target)
     fleet = scene.fleet
     if fleet:  # each fleet boat sails (or motors) on from its place at its own speed
-        from oceanboat.scene_boat import fleet_at
+        from oceanboat.boat.scene_boat import fleet_at
 
         fleet = fleet_at(scene, pose.time_s)
     return dataclasses.replace(
@@ -242,7 +242,7 @@ def frame_scene(scene, pose: FramePose, *, draft: float | None = None):
 
 def _validated(scene, pose: FramePose):
     """``frame_scene`` through full validation: a ParameterError names what leaves its range."""
-    from oceanboat.scene import apply_overrides
+    from oceanboat.scene.model import apply_overrides
 
     return apply_overrides(scene, {
         "boat.position": list(pose.boat.position_xz), "water.time": pose.water_time_s,
@@ -258,7 +258,7 @@ def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool 
     Parameters
     ----------
     scene
-        A validated :class:`oceanboat.scene.Scene` (or a nested mapping with the
+        A validated :class:`oceanboat.scene.model.Scene` (or a nested mapping with the
         structure of a scene file). ``animation.frames``, ``animation.dt``,
         ``animation.fps``, ``animation.sun_moves`` and ``camera.follow_boat``
         say what to render.
@@ -266,7 +266,7 @@ def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool 
         Folder of the frames ``frame_0000.png``, ... (created if absent).
     video
         Optional ``.mp4`` or ``.gif`` path, assembled from all the frames once
-        every frame is complete (:func:`oceanboat.video.write_video`).
+        every frame is complete (:func:`oceanboat.jobs.video.write_video`).
     resume
         Keep the frames already complete in ``out_dir`` (whole PNGs of the
         right size, untouched: same bytes and time stamps) and render only
@@ -277,7 +277,7 @@ def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool 
     overwrite
         Render every frame again over existing ones.
     dask
-        Render the frames on Dask (:mod:`oceanboat.cluster`): ``"local"`` for
+        Render the frames on Dask (:mod:`oceanboat.jobs.cluster`): ``"local"`` for
         worker processes on this machine, or a scheduler address
         (``tcp://host:8786``; the workers must see ``out_dir`` and the scene's
         files at the same paths). None (default): in this process.
@@ -299,11 +299,11 @@ def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool 
 
     Notes
     -----
-    The Mitsuba scene is loaded once (:class:`oceanboat.rendering.Renderer`),
+    The Mitsuba scene is loaded once (:class:`oceanboat.rendering.renderer.Renderer`),
     once per worker on Dask; each further frame is an in-place parameter
     update, so the compiled kernels are reused. Every frame uses the sampler
     seed ``render.seed``, so a frame is the same wherever it is rendered.
-    The folder is locked for the run (:class:`oceanboat.frames.FolderLock`:
+    The folder is locked for the run (:class:`oceanboat.jobs.frames.FolderLock`:
     a second run on it is refused, ``folder_locked``), and every frame
     carries the key of its scene, so ``resume`` refuses frames of another
     scene (``resume_other_scene``).
@@ -313,7 +313,7 @@ def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool 
     _validated(scene, poses[-1])  # bounds every frame: the motion is linear in time
     draft = scene.boat.draft
     if draft is None:  # constant over the animation: solve the buoyancy once
-        from oceanboat.scene_boat import boat_draft
+        from oceanboat.boat.scene_boat import boat_draft
 
         draft = boat_draft(scene)
 
@@ -326,7 +326,7 @@ def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool 
 def _checked_arguments(scene, out_dir, video, dask, workers):
     """:func:`animate`'s scene (validated), output folder and video path, or its refusal."""
     if isinstance(scene, Mapping):
-        from oceanboat.scene import scene_from_dict
+        from oceanboat.scene.model import scene_from_dict
 
         scene = scene_from_dict(dict(scene))
     _check_scene(scene)
@@ -355,7 +355,7 @@ def _animate_locked(scene, out_dir: Path, poses, draft, key, video_path, *, resu
     timings: list[FrameTiming] = []
     build_s = 0.0
     if pending and dask is not None:
-        from oceanboat import cluster
+        from oceanboat.jobs import cluster
 
         client = cluster.open_client(dask, workers)
         try:
@@ -367,7 +367,7 @@ def _animate_locked(scene, out_dir: Path, poses, draft, key, video_path, *, resu
         finally:
             cluster.close_client(client)
     elif pending:
-        from oceanboat.rendering import Renderer
+        from oceanboat.rendering.renderer import Renderer
 
         start = time.perf_counter()
         renderer = Renderer(frame_scene(scene, poses[pending[0]], draft=draft))

@@ -35,7 +35,7 @@ def _textures_dir() -> Path:
 
 
 def _scene(width: int, height: int, spp: int, textured: bool):
-    from oceanboat.scene import apply_overrides, default_scene
+    from oceanboat.scene.model import apply_overrides, default_scene
 
     overrides = {"render.width": width, "render.height": height, "render.spp": spp}
     if textured:
@@ -48,7 +48,7 @@ def _scene(width: int, height: int, spp: int, textured: bool):
 def time_render(width: int, height: int, spp: int, textured: bool,
                 repeats: int = REPEATS) -> dict:
     """Median wall time (s) of warm renders of the default scene at one size."""
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     renderer = Renderer(_scene(width, height, spp, textured))
     renderer.render()  # compiles, or loads the kernels from Dr.Jit's cache
@@ -75,7 +75,7 @@ def run_bench(out_dir: str | Path, quick: bool = False, progress: bool = True) -
     """Run the benchmark and write ``bench.json`` and ``bench.png`` into ``out_dir``."""
     from tqdm import tqdm
 
-    from oceanboat.outputs import atomic_write_bytes
+    from oceanboat.rendering.outputs import atomic_write_bytes
 
     sizes = QUICK_SIZES if quick else SIZES
     spp = 8 if quick else 16

@@ -1,6 +1,6 @@
 """Leaving nothing behind on Ctrl-C and SIGTERM: temporary outputs, lock files, child processes.
 
-Outputs are written to temporary names and renamed (:mod:`oceanboat.outputs`);
+Outputs are written to temporary names and renamed (:mod:`oceanboat.rendering.outputs`);
 while one is being written its temporary path is *tracked* here, and so are
 an export's staging folder and an output folder's lock file. The command
 line (:func:`exit_cleanly_on_signals`) watches for SIGINT and SIGTERM from a

@@ -29,8 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from oceanboat.errors import OceanboatError, ParameterError
-from oceanboat.params import check_count
+from oceanboat.scene.errors import OceanboatError, ParameterError
+from oceanboat.scene.params import check_count
 
 #: Seconds to wait for a scheduler before giving up.
 CONNECT_TIMEOUT_S = 10.0
@@ -104,7 +104,7 @@ def worker_renderer(base, scene):
     """
     import os
 
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     key = _scene_key(base)
     renderer = _CACHE.get(key)
@@ -124,7 +124,7 @@ def worker_renderer(base, scene):
 def _frame_task(base, scene, index: int, n_frames: int, out_dir: str, exposure: float,
                 key: str | None = None):
     """Worker side of :func:`animate_frames`: render and write one frame."""
-    from oceanboat.frames import FrameTiming, write_frame
+    from oceanboat.jobs.frames import FrameTiming, write_frame
 
     t0 = time.perf_counter()
     renderer = worker_renderer(base, scene)
@@ -171,13 +171,13 @@ def render_bands(client, scene, *, seed: int | None = None, spp: int | None = No
     """Render ``scene`` as bands of rows on the workers and join them into one RenderResult.
 
     By default the bands are those one process renders
-    (:func:`oceanboat.rendering.picture_bands`, fixed by the picture's size
+    (:func:`oceanboat.rendering.renderer.picture_bands`, fixed by the picture's size
     and samples, seeded by their first row), so the picture is byte for byte
     the one of ``oceanboat.render``, whatever the number of workers.
     ``bands`` (a count) splits it otherwise: the same picture for the same
     count, but another sample pattern than one process.
     """
-    from oceanboat.rendering import RenderResult, picture_bands
+    from oceanboat.rendering.renderer import RenderResult, picture_bands
 
     r = scene.render
     seed = r.seed if seed is None else seed

@@ -5,22 +5,22 @@ its ambient term), ``whitted`` in the physically consistent mode
 (``render.consistent``) and Mitsuba's ``path`` (the reference, its boat in
 stock microfacet BSDFs: ``render.boat_bsdf = "microfacet"``, the same as
 ``oceanboat export`` writes) — and writes,
-into one folder (every file atomically, :mod:`oceanboat.outputs`):
+into one folder (every file atomically, :mod:`oceanboat.rendering.outputs`):
 
 * ``whitted.exr``, ``consistent.exr``, ``reference.exr``: linear radiance
   (kW m⁻² sr⁻¹); ``whitted.exr`` carries the AOVs (depth, normal, boat mask);
 * ``difference.png``: heat map of |Δ| of the displayed luminance
-  (:func:`oceanboat.outputs.display_rgb`, linear, 1 = white), Whitted vs
+  (:func:`oceanboat.rendering.outputs.display_rgb`, linear, 1 = white), Whitted vs
   reference, with a colour bar; ``difference_consistent.png`` the same for
   the consistent mode; ``flip.png``: the FLIP error map;
 * ``side_by_side.png``: Whitted | consistent Whitted | reference, each W×H;
-* ``metrics.json`` and ``report.md`` (:mod:`oceanboat.report`).
+* ``metrics.json`` and ``report.md`` (:mod:`oceanboat.jobs.report`).
 
 Metrics (whole image and per region ``boat``, ``water``, ``sky``):
 
 * ``rmse``, ``mae``: on linear radiance [kW m⁻² sr⁻¹], all channels;
 * ``relmse``: mean of (a − b)² / (b² + ε) (Rousselle et al. 2011) on the
-  displayed linear values (:func:`oceanboat.outputs.display_rgb`: radiance ·
+  displayed linear values (:func:`oceanboat.rendering.outputs.display_rgb`: radiance ·
   π · 2^exposure, a white Lambert surface under 1 kW m⁻² = 1, highlights
   compressed into [0, 1]), ε = :data:`RELMSE_EPSILON`. On raw radiance one
   sun-glitter pixel (10⁴ times the sky) would outweigh the whole image;
@@ -44,10 +44,10 @@ from pathlib import Path
 
 import numpy as np
 
-from oceanboat import outputs
-from oceanboat.params import check_count
-from oceanboat.progress import progress_bar
-from oceanboat.scene import Scene
+from oceanboat.rendering import outputs
+from oceanboat.rendering.progress import progress_bar
+from oceanboat.scene.model import Scene
+from oceanboat.scene.params import check_count
 
 #: ε of the relative MSE, in display-linear units (white Lambert under 1 kW m⁻² = 1).
 RELMSE_EPSILON = 1e-2
@@ -235,7 +235,7 @@ def region_masks(scene: Scene, layers: dict[str, np.ndarray], mi) -> dict[str, n
     """
     r = scene.render
     boat = np.asarray(layers["boat.Y"]) > 0.5
-    from oceanboat import mitsuba_scene as ms
+    from oceanboat.rendering import mitsuba_scene as ms
 
     sensor = mi.load_dict(ms.sensor_dict(mi, scene))
     ys, xs = np.meshgrid(np.arange(r.height), np.arange(r.width), indexing="ij")
@@ -333,8 +333,8 @@ def compare(scene: Scene, out_dir: str | Path, *, spp: int | None = None,
     ParameterError
         ``spp`` / ``ref_spp`` out of range.
     """
-    from oceanboat import report
-    from oceanboat.rendering import _check_scene
+    from oceanboat.jobs import report
+    from oceanboat.rendering.renderer import _check_scene
 
     _check_scene(scene)
     spp = check_count(scene.render.spp if spp is None else spp, "spp", *SPP_RANGE)
@@ -353,7 +353,7 @@ def compare(scene: Scene, out_dir: str | Path, *, spp: int | None = None,
 
 def _comparison_renders(scene: Scene, spp: int, ref_spp: int, bar) -> dict:
     """The Whitted, consistent-Whitted and two path-traced half renders, with their timings."""
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     seed = scene.render.seed
     timings = {}
@@ -419,7 +419,7 @@ def _comparison_metrics(scene: Scene, renders: dict, spp: int, ref_spp: int) -> 
 
 def _comparison_files(scene: Scene, out: Path, renders: dict) -> dict[str, str]:
     """Write the EXRs, the side-by-side and the heat maps; their names by kind."""
-    from oceanboat.scene import portable_dict
+    from oceanboat.scene.model import portable_dict
 
     exposure = scene.render.exposure
     whitted, consistent, reference = renders["whitted"], renders["consistent"], renders["reference"]

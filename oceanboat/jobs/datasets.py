@@ -1,7 +1,7 @@
 """Synthetic datasets for maritime computer vision (SPEC §19): :func:`dataset`.
 
 N images of randomised scenes, each a pure function of (seed, index): its
-scene is the base scene with the draws of a vary spec (:mod:`oceanboat.vary`,
+scene is the base scene with the draws of a vary spec (:mod:`oceanboat.jobs.vary`,
 random streams seeded from (seed, index) only) and its render seed comes from
 (seed, index), so rerunning one index, in any process, on any worker, in any
 order, gives the same files bit for bit. What is written (``docs/dataset.md``;
@@ -20,8 +20,8 @@ image last: an image is complete when its label file is there and names the
 dataset's key, so a killed run resumes (``resume``) with every written image
 valid; ``instances.json`` and ``manifest.json`` are rebuilt atomically at the
 end. One process keeps its loaded scenes (:class:`RendererPool`: one
-:class:`~oceanboat.rendering.Renderer` per boat layout met) and updates them in
-place from image to image; on Dask (:mod:`oceanboat.cluster`) each worker keeps
+:class:`~oceanboat.rendering.renderer.Renderer` per boat layout met) and updates them in
+place from image to image; on Dask (:mod:`oceanboat.jobs.cluster`) each worker keeps
 its own. Every boat (1 the ``boat`` group, i + 2 ``fleet[i]``) is one annotation.
 """
 
@@ -40,8 +40,8 @@ from typing import Any
 
 import numpy as np
 
-from oceanboat.errors import OceanboatError, ParameterError
-from oceanboat.progress import progress_bar
+from oceanboat.rendering.progress import progress_bar
+from oceanboat.scene.errors import OceanboatError, ParameterError
 
 #: Version of the file layout and label schema (part of the dataset key).
 FORMAT_VERSION = 1
@@ -94,7 +94,7 @@ def render_seed(seed: int, index: int) -> int:
 
 def image_scene(base, spec, seed: int, index: int):
     """(scene, draws) of image ``index``: ``base`` with its draws applied and validated."""
-    from oceanboat.vary import apply_draws, draw_overrides
+    from oceanboat.jobs.vary import apply_draws, draw_overrides
 
     draws = draw_overrides(spec, base, seed, index)
     return apply_draws(base, draws), draws
@@ -102,7 +102,7 @@ def image_scene(base, spec, seed: int, index: int):
 
 def dataset_key(base, spec, seed: int, exr: bool) -> str:
     """A digest of everything that decides the images (the count left out: more images extend a set)."""
-    from oceanboat.scene import portable_dict
+    from oceanboat.scene.model import portable_dict
 
     text = json.dumps({"scene": portable_dict(base), "vary": spec.to_dict(), "seed": int(seed),
                        "exr": bool(exr), "format": FORMAT_VERSION}, sort_keys=True, default=str)
@@ -137,7 +137,7 @@ class RendererPool:
     """The loaded scenes of one process (:data:`POOL_SIZE` at most), each changed in place from image to image.
 
     :meth:`prepared` gives a renderer showing ``scene``: one with the same boat layout
-    updated in place (:meth:`~oceanboat.rendering.Renderer.update`), or a new one when
+    updated in place (:meth:`~oceanboat.rendering.renderer.Renderer.update`), or a new one when
     none fits or the change cannot be made in place. The image is then the one a fresh
     Renderer gives: the dataset's images do not depend on what the process rendered before.
     """
@@ -168,7 +168,7 @@ def prepared_renderer(renderer, scene):
 
     The image is then the same as from a Renderer built for ``scene``.
     """
-    from oceanboat.rendering import Renderer
+    from oceanboat.rendering.renderer import Renderer
 
     if renderer is None:
         return Renderer(scene)
@@ -187,7 +187,7 @@ def prepared_renderer(renderer, scene):
 
 def _conditions(scene) -> dict:
     """The sun, wind, air and sea-state figures of a scene."""
-    from oceanboat import mitsuba_scene as ms
+    from oceanboat.rendering import mitsuba_scene as ms
 
     sun = ms.sun_position(scene).to_dict()
     result: dict[str, Any] = {"sun": {k: (v.isoformat() if hasattr(v, "isoformat") else v) for k, v in sun.items()},
@@ -222,14 +222,14 @@ def boat_scenes(scene) -> list[tuple[int, Any]]:
     The instance id is also the boat's track id: its index in the scene, the same boat in
     every frame of an animation.
     """
-    from oceanboat.scene_boat import fleet_scenes
+    from oceanboat.boat.scene_boat import fleet_scenes
 
     return [(1, scene)] + [(i + 2, sub) for i, sub in enumerate(fleet_scenes(scene))]
 
 
 def _annotations(labels, scene, camera, image_id: int, boxes: dict) -> tuple[list[dict], list[dict]]:
     """(visible, hidden) COCO annotations of every boat in ``labels`` (``boxes``: id → its amodal box)."""
-    from oceanboat.annotations import encode_mask, mask_bbox
+    from oceanboat.rendering.annotations import encode_mask, mask_bbox
 
     visible, hidden = [], []
     for number, sub in boat_scenes(scene):
@@ -274,9 +274,9 @@ def render_image(pool, base, spec, seed: int, index: int, out_dir, key: str, exr
     ``pool`` is the process's :class:`RendererPool` (or None, or one Renderer); the
     pool returned is to be passed to the next call.
     """
-    from oceanboat import annotations as an
-    from oceanboat.outputs import atomic_write, atomic_write_bytes, save_exr, save_png
-    from oceanboat.scene import portable_dict
+    from oceanboat.rendering import annotations as an
+    from oceanboat.rendering.outputs import atomic_write, atomic_write_bytes, save_exr, save_png
+    from oceanboat.scene.model import portable_dict
 
     t0 = time.perf_counter()
     scene, draws = image_scene(base, spec, seed, index)
@@ -361,7 +361,7 @@ def read_labels(path) -> dict | None:
 
 def is_complete(out_dir, index: int, key: str, size: tuple[int, int], exr: bool) -> bool:
     """Whether image ``index`` is complete in ``out_dir``: its label file names ``key`` and its files are whole."""
-    from oceanboat.frames import is_complete_frame
+    from oceanboat.jobs.frames import is_complete_frame
 
     paths = file_paths(out_dir, index, exr)
     record = read_labels(paths["labels"])
@@ -386,7 +386,7 @@ def _remove_temporaries(out_dir: Path) -> None:
 
 def build_coco(out_dir, n: int, exr: bool = True) -> dict:
     """The COCO instances of images 0 … n−1 from their label files (all must be complete)."""
-    from oceanboat import annotations as an
+    from oceanboat.rendering import annotations as an
 
     images, annotations, hidden = [], [], []
     for index in range(n):
@@ -405,8 +405,8 @@ def build_coco(out_dir, n: int, exr: bool = True) -> dict:
 def manifest(base, spec, seed: int, n: int, key: str, exr: bool) -> dict:
     """``manifest.json``: what each file is, the conventions, and how the set was made."""
     from oceanboat import __version__
-    from oceanboat import annotations as an
-    from oceanboat.scene import portable_dict
+    from oceanboat.rendering import annotations as an
+    from oceanboat.scene.model import portable_dict
 
     files = {
         "images/NNNNNN.png": "the picture: 8-bit sRGB through the scene's exposure and view",
@@ -446,7 +446,7 @@ def manifest(base, spec, seed: int, n: int, key: str, exr: bool) -> dict:
 
 
 def _resolve_vary(vary, base):
-    from oceanboat.vary import VarySpec, default_vary, load_vary, parse_vary
+    from oceanboat.jobs.vary import VarySpec, default_vary, load_vary, parse_vary
 
     if vary is None:
         return default_vary(base)
@@ -471,8 +471,8 @@ def dataset(scene=None, n: int = 10, out_dir="dataset", *, seed: int = 0, vary=N
     Parameters
     ----------
     scene
-        The base scene (a :class:`~oceanboat.scene.Scene` or a nested mapping;
-        default: :func:`~oceanboat.scene.default_scene`).
+        The base scene (a :class:`~oceanboat.scene.model.Scene` or a nested mapping;
+        default: :func:`~oceanboat.scene.model.default_scene`).
     n
         Number of images, 1 … 10⁶.
     out_dir
@@ -480,8 +480,8 @@ def dataset(scene=None, n: int = 10, out_dir="dataset", *, seed: int = 0, vary=N
     seed
         Dataset seed, 0 … 2³¹ − 1: image ``index`` is a pure function of (seed, index).
     vary
-        A :class:`~oceanboat.vary.VarySpec`, a vary dict, a ``vary.toml`` path,
-        or None for :func:`~oceanboat.vary.default_vary`.
+        A :class:`~oceanboat.jobs.vary.VarySpec`, a vary dict, a ``vary.toml`` path,
+        or None for :func:`~oceanboat.jobs.vary.default_vary`.
     resume
         Keep the complete images of this dataset in ``out_dir`` and render the others.
         Without it a folder holding images of a dataset is refused unless ``overwrite``.
@@ -502,9 +502,9 @@ def dataset(scene=None, n: int = 10, out_dir="dataset", *, seed: int = 0, vary=N
     OceanboatError
         ``dataset_exists``, ``not_a_folder``, ``folder_locked``, ``dask_unreachable``.
     """
-    from oceanboat.frames import FolderLock
-    from oceanboat.params import check_count
-    from oceanboat.scene import Scene, default_scene, scene_from_dict
+    from oceanboat.jobs.frames import FolderLock
+    from oceanboat.scene.model import Scene, default_scene, scene_from_dict
+    from oceanboat.scene.params import check_count
 
     if scene is None:
         scene = default_scene()
@@ -533,7 +533,7 @@ def dataset(scene=None, n: int = 10, out_dir="dataset", *, seed: int = 0, vary=N
 
 def _dataset_locked(base, spec, seed, n, out_dir: Path, key, *, exr, resume, overwrite, dask, workers,
                     progress) -> DatasetResult:
-    from oceanboat.outputs import atomic_write_bytes
+    from oceanboat.rendering.outputs import atomic_write_bytes
 
     _remove_temporaries(out_dir)
     size = (base.render.width, base.render.height)
@@ -550,7 +550,7 @@ def _dataset_locked(base, spec, seed, n, out_dir: Path, key, *, exr, resume, ove
     if pending and dask is not None:
         from distributed import as_completed
 
-        from oceanboat import cluster
+        from oceanboat.jobs import cluster
 
         client = cluster.open_client(dask, workers)
         try:

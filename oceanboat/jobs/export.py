@@ -18,14 +18,14 @@
 **Water.** oceanboat's ``perlin_water`` evaluates its noise in the kernel at
 the world position, over an unbounded sea, and fades out octaves finer than
 the pixel footprint. A bitmap cannot cover an unbounded sea, so the export
-bakes the height field a·H(x, z) (:mod:`oceanboat.noise`, the same lattices,
+bakes the height field a·H(x, z) (:mod:`oceanboat.sea.noise`, the same lattices,
 drift and fading as the plugin) into square rings around the camera (level
 of detail): ring 0 is a square of half-size R₀ = max(4·camera height, 4 m),
 ring k the square annulus between R₀·2^(k−1) and R₀·2^k, each with its own
 N×N bitmap over its outer square (texel 2R₀·2^k/N, so texels double with the
 distance while the footprint grows with its square). Rings stop where the
 plugin's far-field fading has removed every octave; beyond, out to the same
-distance as oceanboat's sea mesh (:mod:`oceanboat.sea_mesh`), the sea is flat (``water_far``),
+distance as oceanboat's sea mesh (:mod:`oceanboat.sea.flat_mesh`), the sea is flat (``water_far``),
 which is what ``perlin_water`` shows there too. Tiling one bitmap
 (``wrap_mode = repeat``) was rejected: the noise is not periodic and a
 repeated tile shows as a grid, and one rectangle a million metres wide has
@@ -52,14 +52,14 @@ mirror a normal that faces away from the viewer (stock
 (capped at 2048² per ring, see :data:`TEXELS_PER_FOOTPRINT`).
 
 **Boat materials.** The boat's BSDFs are those of ``render.boat_bsdf =
-"microfacet"`` (:func:`oceanboat.materials.stock_bsdf_dict`: stock ``diffuse``,
+"microfacet"`` (:func:`oceanboat.boat.materials.stock_bsdf_dict`: stock ``diffuse``,
 Beckmann ``roughconductor``, ``conductor``, ``dielectric`` in ``blendbsdf`` nodes,
 with the lobe weights of the original's materials), written as XML element by
 element, so oceanboat's ``path`` render with that setting has the same boat.
 Colour textures are copied (a BMP that Mitsuba cannot read is written as PNG).
 
 Stock Mitsuba on this machine needs ``DRJIT_LIBLLVM_PATH`` pointing to a
-recent libLLVM (see :func:`oceanboat.llvm.find_llvm`).
+recent libLLVM (see :func:`oceanboat.rendering.llvm.find_llvm`).
 """
 
 from __future__ import annotations
@@ -71,14 +71,15 @@ from pathlib import Path
 
 import numpy as np
 
-from oceanboat import mitsuba_scene as ms
-from oceanboat import outputs, sea_mesh
-from oceanboat.errors import ParameterError
-from oceanboat.noise import octave_lattices, octave_noise
-from oceanboat.progress import progress_bar
-from oceanboat.sampling import multijitter_round_up
-from oceanboat.scene import Scene
-from oceanboat.water import FADE_END, FADE_START, MIN_COS, octave_drift
+from oceanboat.rendering import mitsuba_scene as ms
+from oceanboat.rendering import outputs
+from oceanboat.rendering.progress import progress_bar
+from oceanboat.rendering.sampling import multijitter_round_up
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.model import Scene
+from oceanboat.sea import flat_mesh as sea_mesh
+from oceanboat.sea.noise import octave_lattices, octave_noise
+from oceanboat.sea.water import FADE_END, FADE_START, MIN_COS, octave_drift
 
 #: Stock adapters the water rings can use (see the module docstring).
 WATER_MAPS = ("normalmap", "bumpmap")
@@ -102,7 +103,7 @@ def water_height(water: dict, x: np.ndarray, z: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     water
-        The ``perlin_water`` dict (:func:`oceanboat.mitsuba_scene.water_bsdf`).
+        The ``perlin_water`` dict (:func:`oceanboat.rendering.mitsuba_scene.water_bsdf`).
         Its camera and ``footprint_per_metre`` (0: none) set the far-field fading,
         as in the plugin: the footprint d·fpm / max(|y_cam|/d, MIN_COS) at distance d.
     x, z
@@ -448,7 +449,7 @@ def export_scene(scene: Scene, out_dir: str | Path, *, water_map: str = "normalm
     """Write ``scene`` as Mitsuba 3 XML that stock Mitsuba renders, all or nothing.
 
     Everything is written into a hidden folder next to ``out_dir`` and then
-    swapped in, under a lock (:class:`oceanboat.frames.FolderLock`): a failed
+    swapped in, under a lock (:class:`oceanboat.jobs.frames.FolderLock`): a failed
     or interrupted export leaves an earlier one as it was, and two exports
     into one folder never mix. A folder holding only an earlier export is
     replaced whole; one holding other files too keeps them (the export's
@@ -459,9 +460,9 @@ def export_scene(scene: Scene, out_dir: str | Path, *, water_map: str = "normalm
     import os
     import tempfile
 
-    from oceanboat.frames import FolderLock
-    from oceanboat.mount import world_scene
-    from oceanboat.rendering import _check_scene
+    from oceanboat.boat.mount import world_scene
+    from oceanboat.jobs.frames import FolderLock
+    from oceanboat.rendering.renderer import _check_scene
 
     _check_scene(scene)
     scene = world_scene(scene)  # a camera riding the boat or a buoy, in the world frame
@@ -469,7 +470,7 @@ def export_scene(scene: Scene, out_dir: str | Path, *, water_map: str = "normalm
         raise ParameterError("export.water_map", water_map, "choice", choices=", ".join(WATER_MAPS))
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
-        from oceanboat.errors import OceanboatError
+        from oceanboat.scene.errors import OceanboatError
 
         raise OceanboatError("not_a_folder", path=str(out))
     with FolderLock(out, beside=True):
@@ -477,10 +478,10 @@ def export_scene(scene: Scene, out_dir: str | Path, *, water_map: str = "normalm
             staging = Path(tempfile.mkdtemp(prefix=f".{out.resolve().name}.export-",
                                             dir=out.resolve().parent))
         except OSError as error:
-            from oceanboat.errors import OceanboatError
+            from oceanboat.scene.errors import OceanboatError
 
             raise OceanboatError("output_dir", path=str(out), detail=error.strerror) from None
-        from oceanboat import cleanup
+        from oceanboat.jobs import cleanup
 
         cleanup.track(staging, "tree")
         try:
@@ -524,7 +525,7 @@ def _swap_in(staging: Path, out: Path) -> None:
             else:
                 os.replace(entry, target)
     except OSError as error:
-        from oceanboat.errors import OceanboatError
+        from oceanboat.scene.errors import OceanboatError
 
         raise OceanboatError("output_dir", path=str(out), detail=error.strerror or str(error)) from None
 
@@ -558,7 +559,7 @@ def _export_into(scene: Scene, out_dir: str | Path, *, water_map: str = "normalm
 
 def _export_steps(scene: Scene, out: Path, water_map: str, step) -> Path:
     """:func:`_export_into`'s work: the sky, the water, the boat, the XML (``step()`` after each)."""
-    from oceanboat.runtime import load_mitsuba
+    from oceanboat.rendering.runtime import load_mitsuba
 
     mi = load_mitsuba(scene.render.variant)
     light = ms.lighting(scene, mi)
@@ -583,7 +584,7 @@ def _export_steps(scene: Scene, out: Path, water_map: str, step) -> Path:
     step()
 
     _boat_xml(root, mi, scene, out, "boat_")
-    from oceanboat.scene_boat import fleet_scenes
+    from oceanboat.boat.scene_boat import fleet_scenes
 
     for index, sub in enumerate(fleet_scenes(scene)):  # a fleet's boats as plain meshes, world frame
         _boat_xml(root, mi, sub, out, f"boat{ms.fleet_instance_id(index)}_")
@@ -630,7 +631,7 @@ def _write_manifest(out: Path, scene: Scene) -> None:
     import json
 
     from oceanboat._version import __version__
-    from oceanboat.scene import portable_dict
+    from oceanboat.scene.model import portable_dict
 
     files = {"scene.xml": "the Mitsuba 3 scene (stock plugins only; paths relative)",
              "sky.exr": "the baked environment: sky above the horizon, deep water below",

@@ -2,7 +2,7 @@
 
 Frames are files ``frame_0000.png``, ``frame_0001.png``, ... (0-based, at
 least :data:`MIN_DIGITS` digits) in an output folder, each written atomically
-(:mod:`oceanboat.outputs`), so a killed run leaves only complete frames and
+(:mod:`oceanboat.rendering.outputs`), so a killed run leaves only complete frames and
 perhaps a hidden temporary file, which :func:`remove_stale_temporaries`
 clears. ``--resume`` renders only the frames :func:`complete_frames` does
 not find complete. Nothing here imports Mitsuba.
@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from oceanboat.errors import OceanboatError
+from oceanboat.scene.errors import OceanboatError
 
 #: Least number of digits in frame file names (more when the count needs them).
 MIN_DIGITS = 4
@@ -124,8 +124,8 @@ def write_manifest(out_dir, scene, key: str) -> Path:
     import json
 
     from oceanboat._version import __version__
-    from oceanboat.outputs import atomic_write_bytes
-    from oceanboat.scene import portable_dict
+    from oceanboat.rendering.outputs import atomic_write_bytes
+    from oceanboat.scene.model import portable_dict
 
     a = scene.animation
     digits = frame_digits(a.frames)
@@ -190,7 +190,7 @@ def pending_frames(out_dir, n_frames: int, size: tuple[int, int], *, resume: boo
     return list(range(int(n_frames)))
 
 
-# The temporary names oceanboat.outputs gives a file while writing it:
+# The temporary names oceanboat.rendering.outputs gives a file while writing it:
 # ".<name>.<random><suffix>" next to the target.
 _TEMPORARY = re.compile(r"^\.frame_\d+\.(png|exr)\..+\.(png|exr)$")
 
@@ -219,7 +219,7 @@ def write_frame(out_dir, index: int, n_frames: int, radiance: np.ndarray,
 
     ``key`` (:func:`scene_key`) goes into the PNG's text, for ``resume``.
     """
-    from oceanboat.outputs import save_png
+    from oceanboat.rendering.outputs import save_png
 
     return save_png(frame_path(out_dir, index, "png", frame_digits(n_frames)), radiance, exposure,
                     compress_level=1, text={SCENE_KEY: key} if key else None)
@@ -275,14 +275,14 @@ class FolderLock:
             raise OceanboatError("output_dir", path=str(self.path),
                                  detail=error.strerror or str(error)) from None
         self._handle = handle
-        from oceanboat import cleanup
+        from oceanboat.jobs import cleanup
 
         cleanup.track(self.path)
         return self
 
     def __exit__(self, *exc) -> None:
         if self._handle is not None:
-            from oceanboat import cleanup
+            from oceanboat.jobs import cleanup
 
             self.path.unlink(missing_ok=True)  # before unlocking: nobody locks a removed file
             cleanup.untrack(self.path)

@@ -1,4 +1,4 @@
-"""The Markdown report of a comparison (:func:`oceanboat.comparison.compare`).
+"""The Markdown report of a comparison (:func:`oceanboat.jobs.comparison.compare`).
 
 It embeds the images of the comparison folder by relative path and explains,
 with the measured numbers, where the Whitted image differs from the path-traced

@@ -57,7 +57,7 @@ along its bearing.
 
 Everything is checked against the parameter table before anything is
 rendered: an unknown key, a distribution outside the parameter's range or a
-value of the wrong type raises :class:`~oceanboat.errors.ParameterError`
+value of the wrong type raises :class:`~oceanboat.scene.errors.ParameterError`
 naming ``<parameter>.<field>`` (exit status 2 in the CLI).
 
 Draws are a pure function of (seed, index, parameter): each parameter has its
@@ -77,8 +77,8 @@ from typing import Any
 
 import numpy as np
 
-from oceanboat.errors import NO_VALUE, ParameterError
-from oceanboat.params import Param, check_value, plain_value
+from oceanboat.scene.errors import NO_VALUE, ParameterError
+from oceanboat.scene.params import Param, check_value, plain_value
 
 #: Distributions and their fields (required, optional).
 DISTRIBUTIONS = {
@@ -102,7 +102,7 @@ BOAT_DERIVED = {
     "bearing": Param("float", "direction of the boat from the camera's view, clockwise seen from above",
                      unit="deg", low=-180.0, high=180.0),
 }
-#: Most ``[[fleet]]`` entries (as :data:`oceanboat.scene.MAX_FLEET`).
+#: Most ``[[fleet]]`` entries (as :data:`oceanboat.scene.model.MAX_FLEET`).
 MAX_FLEET = 64
 #: ``fleet.count``: the number of ``[[fleet]]`` entries an image holds (boats beside boat 1).
 FLEET_COUNT = Param("int", "number of [[fleet]] entries (boats beside boat 1)", low=0, high=MAX_FLEET)
@@ -128,7 +128,7 @@ class Distribution:
     relative
         The draw is added to the base value.
     spec
-        The parameter's :class:`~oceanboat.params.Param`.
+        The parameter's :class:`~oceanboat.scene.params.Param`.
     """
 
     name: str
@@ -167,7 +167,7 @@ def parameter_spec(name: str) -> Param:
     ParameterError
         ``unknown_key`` (with a suggestion) for a name that is not a parameter.
     """
-    from oceanboat.scene import Scene, _renamed, _unknown_key
+    from oceanboat.scene.model import Scene, _renamed, _unknown_key
 
     if name in DERIVED:
         return DERIVED[name]
@@ -244,7 +244,7 @@ def _check_distribution(name: str, table: Any, base) -> Distribution:
         raise ParameterError(f"{name}.dist", dist, "choice", choices=", ".join(DISTRIBUTIONS))
     required, optional = DISTRIBUTIONS[dist]
     allowed = ["dist", *required, *optional]
-    from oceanboat.scene import _unknown_key
+    from oceanboat.scene.model import _unknown_key
 
     for key in table:
         if key not in allowed:
@@ -381,7 +381,7 @@ def _flatten(table: dict, prefix: str) -> dict[str, Any]:
 
 def load_vary(path: str | Path, base=None) -> VarySpec:
     """Read and validate a vary file (TOML; the same file checks as a scene file)."""
-    from oceanboat.scene import read_scene_file
+    from oceanboat.scene.model import read_scene_file
 
     return parse_vary(read_scene_file(path), base)
 
@@ -505,7 +505,7 @@ def _draw(d: Distribution, rng: np.random.Generator, base_value: Any) -> Any:
 
 
 def _view_frame(scene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    from oceanboat.mitsuba_scene import camera_frame
+    from oceanboat.rendering.mitsuba_scene import camera_frame
 
     return camera_frame(scene)
 
@@ -633,7 +633,7 @@ def _place_boats(scene, draws: dict[str, Any], tables: list[dict] | None) -> dic
 
 def apply_draws(base, draws: dict[str, Any]):
     """``base`` with the drawn overrides applied and validated (a ParameterError names the parameter)."""
-    from oceanboat.scene import apply_overrides
+    from oceanboat.scene.model import apply_overrides
 
     def plain(name: str) -> bool:
         head, _, leaf = name.partition(".")

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from oceanboat.errors import OceanboatError, ParameterError
+from oceanboat.scene.errors import OceanboatError, ParameterError
 
 #: Video file types :func:`write_video` writes.
 VIDEO_SUFFIXES = (".mp4", ".gif")
@@ -96,7 +96,7 @@ def write_video(frame_paths, path, fps: float) -> Path:
     """
     from PIL import Image
 
-    from oceanboat.outputs import atomic_write
+    from oceanboat.rendering.outputs import atomic_write
 
     frame_paths = [Path(p) for p in frame_paths]
     path = check_video_path(path, fps)

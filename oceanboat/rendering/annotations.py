@@ -46,7 +46,7 @@ MAX_AMODAL_LAYERS = 18
 
 @dataclass(frozen=True)
 class CameraModel:
-    """A pinhole camera: intrinsics and pose (OpenCV's camera frame; world frame of :mod:`oceanboat.frame`).
+    """A pinhole camera: intrinsics and pose (OpenCV's camera frame; world frame of :mod:`oceanboat.scene.frame`).
 
     Attributes
     ----------
@@ -99,8 +99,8 @@ class CameraModel:
 
 def camera_model(scene) -> CameraModel:
     """The :class:`CameraModel` of a validated scene (``camera`` and ``render`` size)."""
-    from oceanboat.mitsuba_scene import camera_frame
-    from oceanboat.mount import world_scene
+    from oceanboat.boat.mount import world_scene
+    from oceanboat.rendering.mitsuba_scene import camera_frame
 
     scene = world_scene(scene)  # a camera riding the boat or a buoy, as the Renderer places it
     left, up, forward = camera_frame(scene)
@@ -422,7 +422,7 @@ def sea_horizon_dip(camera_height: float, round_sea: bool) -> float:
 
 def boat_boxes(scene, camera: CameraModel) -> tuple[list[float] | None, list[float] | None]:
     """(:func:`amodal_box` of the boat above the sea, of the whole boat), building its meshes once."""
-    from oceanboat.mitsuba_scene import boat_shapes
+    from oceanboat.rendering.mitsuba_scene import boat_shapes
 
     shapes = boat_shapes(scene)
     return (_box(boat_vertices(scene, True, shapes), camera), _box(boat_vertices(scene, False, shapes), camera))
@@ -434,8 +434,8 @@ def loaded_boat_boxes(renderer, camera: CameraModel) -> dict[int, tuple[list[flo
 
     A fleet boat's are its shapegroup's meshes placed by its instance's ``to_world``.
     """
-    from oceanboat.mitsuba_scene import fleet_groups, fleet_instance_id
-    from oceanboat.scene_boat import boat_parts
+    from oceanboat.boat.scene_boat import boat_parts
+    from oceanboat.rendering.mitsuba_scene import fleet_groups, fleet_instance_id
 
     params, scene = renderer.params, renderer.scene
 
@@ -474,7 +474,7 @@ def boat_vertices(scene, above_sea: bool = True, shapes=None) -> np.ndarray:
     the meshes' edges cross it, so their convex hull holds the boat's part
     above the sea (near the boat, the sea's mean level is y = 0 to r²/2R).
     """
-    from oceanboat.mitsuba_scene import boat_shapes
+    from oceanboat.rendering.mitsuba_scene import boat_shapes
 
     parts = []
     for mesh in (boat_shapes(scene) if shapes is None else shapes).values():

@@ -2,11 +2,11 @@
 
 Radiance [kW m⁻² sr⁻¹] becomes display-linear scene values by the scale
 π · 2^EV (a white Lambert surface under 1 kW m⁻² is 1.0; see
-:func:`oceanboat.outputs.display_rgb`). A *view* then maps those unbounded
+:func:`oceanboat.rendering.outputs.display_rgb`). A *view* then maps those unbounded
 values to the display's [0, 1]:
 
 * ``standard`` — the first wave's curve: linear up to 0.8, then a soft
-  exponential knee to 1 (:func:`oceanboat.outputs.display_rgb`), then sRGB.
+  exponential knee to 1 (:func:`oceanboat.rendering.outputs.display_rgb`), then sRGB.
   Bright saturated colours clip channel by channel toward yellow-white.
 * ``agx`` — AgX (Troy Sobotka, https://github.com/sobotka/AgX, 2022), in the
   form Blender 4 ships as its default view (Eary Chow's ``AgX_LUT_Gen``,
@@ -36,7 +36,7 @@ import math
 
 import numpy as np
 
-from oceanboat.memory import release_rows, row_chunks
+from oceanboat.rendering.memory import release_rows, row_chunks
 
 #: View transforms by name (``render.view``).
 VIEWS = ("standard", "agx")

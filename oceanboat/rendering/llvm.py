@@ -15,7 +15,7 @@ inside the JIT ("LLVM ERROR: Cannot select: fminimum"). LLVM 16 and newer work
    ``karellen-llvm-core`` ships ``<prefix>/lib/libLLVM.so.23.1``);
 3. a system libLLVM of version 16 or newer, the newest first.
 
-When none exists it raises :class:`~oceanboat.errors.LLVMNotFoundError`, whose
+When none exists it raises :class:`~oceanboat.scene.errors.LLVMNotFoundError`, whose
 message says what to install, instead of letting the process abort.
 """
 
@@ -28,7 +28,7 @@ import site
 import sys
 from pathlib import Path
 
-from oceanboat.errors import LLVMNotFoundError
+from oceanboat.scene.errors import LLVMNotFoundError
 
 #: Oldest LLVM major version that works with Dr.Jit 1.5 (15 aborts, 14 is refused).
 MIN_LLVM_VERSION = 16

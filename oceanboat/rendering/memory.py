@@ -1,7 +1,7 @@
 """How much memory a render takes, and where its picture is held so it stays under a bound.
 
 A picture is rendered in bands of rows whose layout is fixed by the width,
-height and samples per pixel alone (:func:`oceanboat.rendering.picture_bands`),
+height and samples per pixel alone (:func:`oceanboat.rendering.renderer.picture_bands`),
 so the bound never changes a pixel: it only decides where the float picture
 is held while the bands are written into it —
 
@@ -125,8 +125,8 @@ def gigabytes(count: int) -> str:
 
 
 def check(render) -> MemoryPlan:
-    """The plan of a render, or :class:`~oceanboat.errors.ParameterError` if none fits the bound."""
-    from oceanboat.errors import ParameterError
+    """The plan of a render, or :class:`~oceanboat.scene.errors.ParameterError` if none fits the bound."""
+    from oceanboat.scene.errors import ParameterError
 
     result = plan(render)
     if not result.fits:
@@ -148,7 +148,7 @@ def picture_array(shape: tuple[int, ...], on_disk: bool):
 
     if not on_disk:
         return np.empty(shape, dtype=np.float32)
-    from oceanboat.errors import OceanboatError
+    from oceanboat.scene.errors import OceanboatError
 
     size = math.prod(shape) * 4
     folder = scratch_folder()

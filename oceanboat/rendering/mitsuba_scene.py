@@ -1,8 +1,8 @@
-"""Translate a validated :class:`~oceanboat.scene.Scene` into a Mitsuba scene dict.
+"""Translate a validated :class:`~oceanboat.scene.model.Scene` into a Mitsuba scene dict.
 
 See ``docs/architecture.md`` ("How the Mitsuba scene is built") for the
 design: a water mesh (a square and two annuli around the camera,
-:mod:`oceanboat.sea_mesh`) reaching past the horizon, the sun as a far
+:mod:`oceanboat.sea.flat_mesh`) reaching past the horizon, the sun as a far
 emissive sphere of the right angular size, the sky and the deep water as one
 baked environment map, and the boat's three meshes. The same dict renders
 under ``whitted`` and under ``path``; only the integrator entry differs.
@@ -20,11 +20,12 @@ from types import ModuleType
 
 import numpy as np
 
-from oceanboat import sea_mesh, sky_bake
-from oceanboat import sky as skymod
-from oceanboat.jit_buffers import opaque
-from oceanboat.sampling import multijitter_counts
-from oceanboat.scene import Scene
+from oceanboat.rendering.jit_buffers import opaque
+from oceanboat.rendering.sampling import multijitter_counts
+from oceanboat.scene.model import Scene
+from oceanboat.sea import flat_mesh as sea_mesh
+from oceanboat.sky import bake as sky_bake
+from oceanboat.sky import envmap as skymod
 
 #: Distance of the sun sphere from the camera (m): far enough that its
 #: parallax over the scene is negligible, near enough for float32.
@@ -54,7 +55,7 @@ class Lighting:
     sun_transmittance
         Fraction of the sun's clear-sky beam that passes the fog layer (1 without fog).
     horizon_band
-        The sky's horizon band (:func:`oceanboat.sky.band_directions`, R×B×3,
+        The sky's horizon band (:func:`oceanboat.sky.envmap.band_directions`, R×B×3,
         kW m⁻² sr⁻¹), which the ``sky_map`` emitter shows next to the map.
     """
 
@@ -74,8 +75,8 @@ class Lighting:
         return self.sun_elevation_deg > -math.degrees(self.sun_angular_radius)
 
 
-# Domain adapters that lived here; their homes are oceanboat.scene_boat and oceanboat.sun.
-from oceanboat.scene_boat import (  # noqa: E402, F401
+# Domain adapters that lived here; their homes are oceanboat.boat.scene_boat and oceanboat.sky.sun.
+from oceanboat.boat.scene_boat import (  # noqa: E402, F401
     BOAT_PARTS,
     boat_dimensions,
     boat_draft,
@@ -83,16 +84,16 @@ from oceanboat.scene_boat import (  # noqa: E402, F401
     boat_parts,
     mesh_model,
 )
-from oceanboat.scene_boat import boom_angle as _boom_angle  # noqa: E402
-from oceanboat.sun import scene_sun_position as sun_position  # noqa: E402
+from oceanboat.boat.scene_boat import boom_angle as _boom_angle  # noqa: E402
+from oceanboat.sky.sun import scene_sun_position as sun_position  # noqa: E402
 
-#: World directions in sunsky's frame (:func:`oceanboat.sky_bake.to_sunsky_frame`).
+#: World directions in sunsky's frame (:func:`oceanboat.sky.bake.to_sunsky_frame`).
 _to_sunsky_frame = sky_bake.to_sunsky_frame
 
 
 def sky_turbidity(scene: Scene) -> float:
     """``sky.turbidity``, or the turbidity that ``atmosphere.visibility`` implies."""
-    from oceanboat.atmosphere import turbidity_from_visibility
+    from oceanboat.sky.atmosphere import turbidity_from_visibility
 
     if scene.sky.turbidity is not None:
         return scene.sky.turbidity
@@ -128,9 +129,9 @@ def sunsky_scale(mi: ModuleType, sun_only, sun_direction: np.ndarray,
 
 def _sunsky_radiance(scene: Scene, sun_direction: np.ndarray,
                      sun_rgb_radiance: np.ndarray, mi: ModuleType) -> np.ndarray:
-    """Mitsuba's Hosek–Wilkie sky (without its sun disc) at :func:`oceanboat.sky.sky_directions`, (N, 3).
+    """Mitsuba's Hosek–Wilkie sky (without its sun disc) at :func:`oceanboat.sky.envmap.sky_directions`, (N, 3).
 
-    Scaled to oceanboat's sun (:meth:`oceanboat.sky_bake.SunskyBaker.radiance`).
+    Scaled to oceanboat's sun (:meth:`oceanboat.sky.bake.SunskyBaker.radiance`).
     The sun must be above the horizon (sunsky fails to load below it, mitsuba3
     issue 1777): :func:`lighting` passes the twilight model's base elevation then.
     """
@@ -148,9 +149,9 @@ def _raised_sun(direction: np.ndarray, elevation_deg: float) -> np.ndarray:
 
 
 def _by_rows(sky: np.ndarray, rows: tuple, fn) -> np.ndarray:
-    """``fn(part, per_row)`` on the map's and the band's parts of a sky at :func:`oceanboat.sky.sky_directions`.
+    """``fn(part, per_row)`` on the map's and the band's parts of a sky at :func:`oceanboat.sky.envmap.sky_directions`.
 
-    ``rows``: a value per row of each part, shaped (rows, 1) (:func:`oceanboat.sky.sky_row_up`):
+    ``rows``: a value per row of each part, shaped (rows, 1) (:func:`oceanboat.sky.envmap.sky_row_up`):
     a function of elevation is then evaluated once per row, not per direction.
     """
     width, height = skymod.ENVMAP_SIZE
@@ -162,15 +163,15 @@ def _by_rows(sky: np.ndarray, rows: tuple, fn) -> np.ndarray:
 
 
 def _upper_irradiance(radiance: np.ndarray) -> np.ndarray:
-    """Irradiance on y = 0 of a sky at :func:`oceanboat.sky.sky_directions` (RGB, kW m⁻²)."""
+    """Irradiance on y = 0 of a sky at :func:`oceanboat.sky.envmap.sky_directions` (RGB, kW m⁻²)."""
     return skymod.sky_irradiance(radiance, *skymod.ENVMAP_SIZE)
 
 
 def _sky_map(scene: Scene, mi: ModuleType | None, direction: np.ndarray, elevation: float,
              radius: float):
-    """The sky at :func:`oceanboat.sky.sky_directions` ((N, 3)) and its irradiance on y = 0, before any fog."""
-    from oceanboat import twilight
-    from oceanboat.sun import sun_rgb_irradiance
+    """The sky at :func:`oceanboat.sky.envmap.sky_directions` ((N, 3)) and its irradiance on y = 0, before any fog."""
+    from oceanboat.sky import twilight
+    from oceanboat.sky.sun import sun_rgb_irradiance
 
     sky = scene.sky
     if sky.model == "sunsky" and mi is not None:
@@ -180,7 +181,7 @@ def _sky_map(scene: Scene, mi: ModuleType | None, direction: np.ndarray, elevati
                 sun_rgb_irradiance(elevation, scene.sun.intensity), radius), mi)
         else:
             # Twilight: sunsky with the sun raised to the base elevation (at its
-            # azimuth), darkened and turned blue by the USNO curve (oceanboat.twilight).
+            # azimuth), darkened and turned blue by the USNO curve (oceanboat.sky.twilight).
             raised = _raised_sun(direction, base)
             radiance = _sunsky_radiance(scene, raised, sun_radiance(
                 sun_rgb_irradiance(base, scene.sun.intensity), radius), mi)
@@ -198,14 +199,14 @@ def lighting(scene: Scene, mi: ModuleType | None = None) -> Lighting:
     """Sun, sky and deep-water light of ``scene`` (``mi`` only needed for ``sunsky``).
 
     With ``sky.model = "sunsky"`` and the sun below
-    :data:`oceanboat.twilight.TWILIGHT_BASE_ELEVATION_DEG`, the sky is the
-    twilight model (:mod:`oceanboat.twilight`). A visibility below the haze
-    that the sky model holds (:func:`oceanboat.atmosphere.fog_excess_extinction`)
+    :data:`oceanboat.sky.twilight.TWILIGHT_BASE_ELEVATION_DEG`, the sky is the
+    twilight model (:mod:`oceanboat.sky.twilight`). A visibility below the haze
+    that the sky model holds (:func:`oceanboat.sky.atmosphere.fog_excess_extinction`)
     greys the sky and dims the sun along its slant path through
-    ``atmosphere.layer_height`` (:func:`oceanboat.atmosphere.fog_sky`).
+    ``atmosphere.layer_height`` (:func:`oceanboat.sky.atmosphere.fog_sky`).
     """
-    from oceanboat import atmosphere as air
-    from oceanboat.sun import sun_angular_radius_deg, sun_rgb_irradiance
+    from oceanboat.sky import atmosphere as air
+    from oceanboat.sky.sun import sun_angular_radius_deg, sun_rgb_irradiance
 
     position = sun_position(scene)
     direction = np.asarray(position.direction, dtype=float)
@@ -290,7 +291,7 @@ def sensor_dict(mi: ModuleType, scene: Scene) -> dict:
         sampler = {"type": "independent", "sample_count": r.spp, "seed": r.seed}
     else:
         # jitter off gives the regular grid of the original's supersampling. The
-        # count is that of the first pass (oceanboat.sampling), so that loading
+        # count is that of the first pass (oceanboat.rendering.sampling), so that loading
         # does not warn of a rounding that rendering avoids.
         sampler = {"type": "multijitter", "sample_count": multijitter_counts(r.spp)[0],
                    "seed": r.seed, "jitter": r.sampler == "jittered"}
@@ -366,12 +367,12 @@ def _update_spectral_water(params, old: Scene, new: Scene, mi: ModuleType) -> No
     if watched(old) == watched(new):
         return
     if surface.grid_for(old.camera.position[1]) is not surface.grid_for(new.camera.position[1]):
-        from oceanboat.errors import ParameterError
+        from oceanboat.scene.errors import ParameterError
 
         raise ParameterError("camera.position", list(new.camera.position), "fixed_in_place")
     ocean, frame = _spectral_sea(new)
     # Aligned and evaluated now, or the next render kernel changes at every frame
-    # (oceanboat.jit_buffers).
+    # (oceanboat.rendering.jit_buffers).
     params["water.vertex_positions"] = opaque(mi.Float, frame.positions.ravel())
     params["water.vertex_texcoords"] = opaque(mi.Float, frame.texcoords.ravel())
     params["water.vertex_wake"] = opaque(mi.Float, frame.wake.ravel())
@@ -387,7 +388,7 @@ def _update_spectral_water(params, old: Scene, new: Scene, mi: ModuleType) -> No
 def water_mesh(mi: ModuleType, scene: Scene):
     """The sea as a ``mi.Mesh`` ``water`` with its BSDF: the spectral sea or the noise plane.
 
-    The noise plane is y = 0 (:mod:`oceanboat.sea_mesh`)."""
+    The noise plane is y = 0 (:mod:`oceanboat.sea.flat_mesh`)."""
     if scene.water.model == "spectral":
         return spectral_water_mesh(mi, scene)
     vertices, faces = sea_mesh.sea_mesh(scene.camera.position)
@@ -404,7 +405,7 @@ def water_mesh(mi: ModuleType, scene: Scene):
 
 def water_bsdf(scene: Scene) -> dict:
     """The water's BSDF dict (``perlin_water``)."""
-    from oceanboat.water import water_bsdf_dict
+    from oceanboat.sea.water import water_bsdf_dict
 
     w = scene.water
     pixel_angle = math.radians(scene.camera.fov) / scene.render.width
@@ -436,18 +437,18 @@ def _visible_sun_radiance(light: Lighting) -> np.ndarray:
 
 
 def boat_attitude(scene: Scene) -> dict:
-    """Heel, pitch and heave of the boat on the spectral sea (:mod:`oceanboat.pose`); {} on the noise water."""
+    """Heel, pitch and heave of the boat on the spectral sea (:mod:`oceanboat.boat.pose`); {} on the noise water."""
     if scene.water.model != "spectral":
         return {}
-    from oceanboat.pose import boat_pose
+    from oceanboat.boat.pose import boat_pose
 
     pose = boat_pose(scene)
     return {"heel_deg": pose.total_heel, "pitch_deg": pose.pitch, "heave": pose.position[1]}
 
 
 def boat_placement(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
-    """(R, t) of the boat frame in the world frame for the scene's boat (:func:`oceanboat.boat.placement`)."""
-    from oceanboat.boat import placement
+    """(R, t) of the boat frame in the world frame for the scene's boat (:func:`oceanboat.boat.meshes.placement`)."""
+    from oceanboat.boat.meshes import placement
 
     b = scene.boat
     return placement(tuple(b.position), b.heading, boat_draft(scene), scene.sun.rotation,
@@ -457,19 +458,19 @@ def boat_placement(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
 def boat_meshes(scene: Scene):
     """The boat's trimesh meshes in the world frame, posed by the scene.
 
-    The sail's boom follows the wind (:func:`oceanboat.wind.boom_angle`).
-    A :class:`oceanboat.boat.BoatMeshes` for the seed boat, a
-    :class:`oceanboat.sloop.SloopMeshes` for the sloop.
+    The sail's boom follows the wind (:func:`oceanboat.boat.wind.boom_angle`).
+    A :class:`oceanboat.boat.meshes.BoatMeshes` for the seed boat, a
+    :class:`oceanboat.boat.sloop.SloopMeshes` for the sloop.
     """
     b = scene.boat
     attitude = boat_attitude(scene)
     if b.model == "sloop":
-        from oceanboat.sloop import sloop_meshes
+        from oceanboat.boat.sloop import sloop_meshes
 
         return sloop_meshes(b.sloop, position_xz=tuple(b.position), heading_deg=b.heading,
                             draft=boat_draft(scene), boom_angle_deg=_boom_angle(scene),
                             rotation_deg=scene.sun.rotation, **attitude)
-    from oceanboat.boat import boat_meshes as build
+    from oceanboat.boat.meshes import boat_meshes as build
 
     return build(boat_dimensions(scene), position_xz=tuple(b.position), heading_deg=b.heading,
                  draft=b.draft, mass_kg=b.mass, boom_angle_deg=_boom_angle(scene),
@@ -479,7 +480,7 @@ def boat_meshes(scene: Scene):
 def boat_shapes(scene: Scene) -> dict:
     """The meshes of the boat's render shapes by name (:func:`boat_parts`), world frame."""
     if scene.boat.model == "mesh":
-        from oceanboat.hull import make_mesh
+        from oceanboat.boat.hull import make_mesh
 
         rot, shift = boat_placement(scene)
         return {name: make_mesh(part.mesh.vertices @ rot.T + shift, part.mesh.faces,
@@ -488,7 +489,7 @@ def boat_shapes(scene: Scene) -> dict:
                 for name, part in mesh_model(scene).parts.items()}
     meshes = boat_meshes(scene)
     if scene.boat.model == "sloop":
-        from oceanboat.sloop import render_shapes
+        from oceanboat.boat.sloop import render_shapes
 
         return render_shapes(meshes)
     return meshes.as_dict()
@@ -500,31 +501,31 @@ def boat_frame_shapes(scene: Scene) -> dict:
     if b.model == "mesh":
         return {name: part.mesh for name, part in mesh_model(scene).parts.items()}
     if b.model == "sloop":
-        from oceanboat.sloop import build_sloop, render_shapes
+        from oceanboat.boat.sloop import build_sloop, render_shapes
 
         return render_shapes(build_sloop(b.sloop, _boom_angle(scene)))
-    from oceanboat.boat import build_boat
+    from oceanboat.boat.meshes import build_boat
 
     return build_boat(boat_dimensions(scene).check(), _boom_angle(scene)).as_dict()
 
 
 def boat_bsdfs(scene: Scene, *, stock_only: bool = False) -> dict[str, dict]:
-    """The BSDF dicts of the boat's parts, as ``render.boat_bsdf`` asks (see :mod:`~oceanboat.materials`).
+    """The BSDF dicts of the boat's parts, as ``render.boat_bsdf`` asks (see :mod:`~oceanboat.boat.materials`).
 
     ``stock_only``: only stock Mitsuba plugins (the sloop's sails as
     ``principledthin``), for ``oceanboat export``.
     """
-    from oceanboat.materials import material_bsdf_dict, stock_bsdf_dict
+    from oceanboat.boat.materials import material_bsdf_dict, stock_bsdf_dict
 
     b = scene.boat
     if b.model == "mesh":
-        from oceanboat.materials import mesh_bsdf_dict
+        from oceanboat.boat.materials import mesh_bsdf_dict
 
         physical = stock_only or scene.render.integrator == "path"
         return {name: mesh_bsdf_dict(part, physical=physical)
                 for name, part in mesh_model(scene).parts.items()}
     if b.model == "sloop":
-        from oceanboat.materials import sloop_bsdf_dicts
+        from oceanboat.boat.materials import sloop_bsdf_dicts
 
         return sloop_bsdf_dicts(b.sloop, boat_parts(scene),
                                 physical=scene.render.boat_bsdf == "microfacet",
@@ -543,7 +544,7 @@ def boat_bsdfs(scene: Scene, *, stock_only: bool = False) -> dict[str, dict]:
 
 def mesh_buffers(mesh) -> dict[str, np.ndarray]:
     """Flat float32/uint32 buffers of a trimesh mesh, as ``mi.Mesh`` parameters want."""
-    from oceanboat.boat import mitsuba_texcoords
+    from oceanboat.boat.meshes import mitsuba_texcoords
 
     return {
         "vertex_positions": np.asarray(mesh.vertices, dtype=np.float32).ravel(),
@@ -579,7 +580,7 @@ def path_media(scene: Scene) -> dict[str, float]:
 
 def has_absorbing_media(scene: Scene) -> bool:
     """Whether the boat or a fleet entry gets an absorbing medium (:func:`path_media`)."""
-    from oceanboat.scene_boat import fleet_scenes
+    from oceanboat.boat.scene_boat import fleet_scenes
 
     return bool(path_media(scene)) or any(path_media(sub) for sub in fleet_scenes(scene))
 
@@ -630,7 +631,7 @@ def integrator_dict(scene: Scene, light: Lighting) -> dict:
 
 def air_extinction(scene: Scene) -> float:
     """Koschmieder β = 3.912 / V [m⁻¹] when aerial perspective is on, else 0."""
-    from oceanboat.atmosphere import extinction_per_metre
+    from oceanboat.sky.atmosphere import extinction_per_metre
 
     a = scene.atmosphere
     return extinction_per_metre(a.visibility) if a.aerial_perspective else 0.0
@@ -644,7 +645,7 @@ def to_mitsuba_dict(scene: Scene, mi: ModuleType, light: Lighting | None = None)
     scene
         A validated scene.
     mi
-        The ``mitsuba`` module with a variant set (:func:`oceanboat.runtime.load_mitsuba`).
+        The ``mitsuba`` module with a variant set (:func:`oceanboat.rendering.runtime.load_mitsuba`).
     light
         Precomputed :func:`lighting`, to avoid computing it twice.
     """
@@ -689,7 +690,7 @@ def fleet_groups(scene: Scene) -> list[tuple[Scene, list[int]]]:
 def _fleet_keys(scene: Scene) -> list[tuple]:
     import dataclasses
 
-    from oceanboat.scene_boat import fleet_scenes
+    from oceanboat.boat.scene_boat import fleet_scenes
 
     groups: dict = {}
     for index, sub in enumerate(fleet_scenes(scene)):
@@ -713,7 +714,7 @@ def _instance_transform(mi: ModuleType, sub: Scene):
 
 def fleet_dict(mi: ModuleType, scene: Scene) -> dict:
     """Scene-dict entries of the fleet: ``fleet_group{k}`` shapegroups, ``boat{id}`` instances."""
-    from oceanboat.scene_boat import fleet_scenes
+    from oceanboat.boat.scene_boat import fleet_scenes
 
     subs = fleet_scenes(scene)
     result: dict = {}
@@ -747,7 +748,7 @@ def settle_fleet(params, scene: Scene) -> None:
 
 def _update_fleet(params, old: Scene, new: Scene, mi: ModuleType) -> None:
     """Move the fleet's instances to ``new``'s poses (its shapegroups must stay as they are)."""
-    from oceanboat.scene_boat import fleet_scenes
+    from oceanboat.boat.scene_boat import fleet_scenes
 
     before, after = _fleet_keys(old), _fleet_keys(new)
     if [members for *_, members in before] != [members for *_, members in after]:
@@ -779,7 +780,7 @@ def update_parameters(params, old: Scene, new: Scene, mi: ModuleType,
 
     Only what differs is written: the camera, the sun and sky, the boat's pose
     and the water's parameters. Sizes and materials must not change (the
-    :class:`~oceanboat.rendering.Renderer` checks that). ``light`` is the lighting
+    :class:`~oceanboat.rendering.renderer.Renderer` checks that). ``light`` is the lighting
     of ``old``; the lighting of ``new`` is returned (recomputed only when the
     sun, the sky or the water's colour changed).
     """

@@ -18,8 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from oceanboat import cleanup, film, memory
-from oceanboat.errors import OceanboatError, OutputError, ParameterError
+from oceanboat.jobs import cleanup
+from oceanboat.rendering import film, memory
+from oceanboat.scene.errors import OceanboatError, OutputError, ParameterError
 
 #: File types :func:`save_image` writes.
 IMAGE_SUFFIXES = (".png", ".exr")
@@ -47,7 +48,7 @@ def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
         handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.",
                                              suffix=path.suffix, dir=folder)
         os.close(handle)
-        cleanup.track(temporary)  # removed even on Ctrl-C or SIGTERM (oceanboat.cleanup)
+        cleanup.track(temporary)  # removed even on Ctrl-C or SIGTERM (oceanboat.jobs.cleanup)
     except OSError as error:
         raise OceanboatError("output_dir", path=str(path), detail=error.strerror) from None
     try:
@@ -115,7 +116,7 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
     atomic_write(Path(path), lambda tmp: tmp.write_bytes(data))
 
 
-# The standard view lives with the other view transforms (oceanboat.film); imported here
+# The standard view lives with the other view transforms (oceanboat.rendering.film); imported here
 # under its old names, which callers use.
 KNEE = film.KNEE
 display_rgb = film.display_rgb
@@ -138,7 +139,7 @@ def _srgb8_table() -> np.ndarray:
 def to_srgb8(radiance: np.ndarray, exposure: float = 0.0, view: str = "standard") -> np.ndarray:
     """Radiance → 8-bit sRGB image of shape (height, width, 3).
 
-    ``view`` is the view transform (:mod:`oceanboat.film`): ``standard``
+    ``view`` is the view transform (:mod:`oceanboat.rendering.film`): ``standard``
     (:func:`display_rgb`) or ``agx``. Through a lookup table over the display
     value: as exact as the 8-bit output (the table's step is far below one
     level), and fast enough for every animation frame.

@@ -4,8 +4,8 @@ A :class:`Renderer` loads the Mitsuba scene once; :meth:`Renderer.update`
 changes it in place through ``mi.traverse`` (the boat's pose, the water's time,
 the sun, the camera), so the compiled kernels are reused from frame to frame.
 
-Memory stays under a bound (``render.memory_limit``, :mod:`oceanboat.memory`):
-an image whose samples exceed :data:`oceanboat.memory.MAX_LANES` is rendered in
+Memory stays under a bound (``render.memory_limit``, :mod:`oceanboat.rendering.memory`):
+an image whose samples exceed :data:`oceanboat.rendering.memory.MAX_LANES` is rendered in
 bands of rows, each with all of its pixels' samples (a row too wide for that is
 rendered in passes of fewer samples); the bands depend on the picture's size
 alone, and the bound decides only whether the float picture is held in memory
@@ -23,12 +23,12 @@ from pathlib import Path
 
 import numpy as np
 
-from oceanboat import memory
-from oceanboat import mitsuba_scene as ms
-from oceanboat.mount import world_scene
-from oceanboat.progress import progress_bar
-from oceanboat.sampling import multijitter_counts
-from oceanboat.scene import Scene
+from oceanboat.boat.mount import world_scene
+from oceanboat.rendering import memory
+from oceanboat.rendering import mitsuba_scene as ms
+from oceanboat.rendering.progress import progress_bar
+from oceanboat.rendering.sampling import multijitter_counts
+from oceanboat.scene.model import Scene
 
 
 @dataclass
@@ -58,13 +58,13 @@ class RenderResult:
 
     def save(self, path: str | Path) -> Path:
         """Write a PNG (sRGB, the scene's exposure) or an EXR (linear, with the AOVs)."""
-        from oceanboat import outputs
+        from oceanboat.rendering import outputs
 
         path = outputs.check_image_path(path)
         if path.suffix.lower() == ".png":
             exposure, view = self.display()
             return outputs.save_png(path, self.image, exposure, view=view)
-        from oceanboat.scene import portable_dict
+        from oceanboat.scene.model import portable_dict
 
         metadata = {"oceanboat_scene": portable_dict(self.scene)} if self.scene else {}
         return outputs.save_exr(path, self.image, self.layers, metadata)
@@ -73,9 +73,9 @@ class RenderResult:
         """(exposure [EV], view transform) the PNG is shown with.
 
         From ``render.exposure``, ``render.auto_exposure`` and ``render.view``
-        (see :mod:`oceanboat.film`).
+        (see :mod:`oceanboat.rendering.film`).
         """
-        from oceanboat.film import exposure_of
+        from oceanboat.rendering.film import exposure_of
 
         if self.scene is None:
             return 0.0, "standard"
@@ -84,7 +84,7 @@ class RenderResult:
 
     def srgb(self) -> np.ndarray:
         """The picture as 8-bit sRGB (H×W×3), with the scene's exposure and view."""
-        from oceanboat.outputs import to_srgb8
+        from oceanboat.rendering.outputs import to_srgb8
 
         exposure, view = self.display()
         return to_srgb8(self.image, exposure, view)
@@ -126,17 +126,17 @@ class Renderer:
         A validated scene (:func:`oceanboat.load_scene`, :func:`oceanboat.default_scene`).
         A camera riding the boat or a buoy (``camera.mount``) is placed for
         ``water.time``: :attr:`scene` (and a result's scene) then holds it in the
-        world frame (:func:`oceanboat.mount.world_scene`), the picture's own camera.
+        world frame (:func:`oceanboat.boat.mount.world_scene`), the picture's own camera.
     """
 
     def __init__(self, scene: Scene) -> None:
-        from oceanboat.runtime import load_mitsuba
+        from oceanboat.rendering.runtime import load_mitsuba
 
         _check_scene(scene)
         scene = world_scene(scene)  # a camera riding the boat or a buoy, placed for water.time
         self.mi = load_mitsuba(scene.render.variant)
         self.scene = scene
-        self.memory = memory.check(scene.render)  # where the picture is held (oceanboat.memory)
+        self.memory = memory.check(scene.render)  # where the picture is held (oceanboat.rendering.memory)
         self._light = ms.lighting(scene, self.mi)
         # optimize=False: Mitsuba would merge boat parts that share a BSDF into one
         # shape and lose the ids that the boat mask and the animation updates use.
@@ -182,7 +182,7 @@ class Renderer:
         spp
             Samples per pixel (default: ``render.spp``).
         progress
-            A bar on stderr over the bands and passes (:mod:`oceanboat.progress`):
+            A bar on stderr over the bands and passes (:mod:`oceanboat.rendering.progress`):
             ``None`` on a terminal, ``False`` (the default) never.
         """
         return self.render_rows(0, self.scene.render.height, seed=seed, spp=spp, progress=progress)
@@ -192,10 +192,10 @@ class Renderer:
         """Render the rows ``first_row`` … ``first_row + rows − 1`` of the picture only.
 
         The result (``rows`` × width) is those rows of :meth:`render` when the
-        picture is rendered in bands starting there (:mod:`oceanboat.cluster`
+        picture is rendered in bands starting there (:mod:`oceanboat.jobs.cluster`
         joins such bands). Parameters as :meth:`render`.
         """
-        from oceanboat.params import check_count
+        from oceanboat.scene.params import check_count
 
         r = self.scene.render
         seed = r.seed if seed is None else check_count(seed, "seed", 0, 2**31 - 1)
@@ -213,7 +213,7 @@ class Renderer:
         layers = {name: values for name, values in channels.items()
                   if name not in ("R", "G", "B")}
         if r.aovs:  # next to boat.Y: the boats' instance ids, unfiltered (pixel centres)
-            from oceanboat.annotations import boat_id_rows
+            from oceanboat.rendering.annotations import boat_id_rows
 
             layers["boat_id.Y"] = boat_id_rows(self, first_row, rows)
         return RenderResult(rgb, layers, self.scene, nonfinite_pixels=_blacken_nonfinite(rgb))
@@ -236,7 +236,7 @@ class Renderer:
 
         By name: ``RGB`` (rows × width × 3) and each AOV channel. Bands are
         written into one array allocated up front (in memory, or mapped from a
-        file: :mod:`oceanboat.memory`), so a large picture takes its own size
+        file: :mod:`oceanboat.rendering.memory`), so a large picture takes its own size
         once, plus one band's wavefront. ``step()`` is called after each pass.
         """
         r = self.scene.render
@@ -277,11 +277,11 @@ class Renderer:
         (``oceanboat params --json``: ``updatable``): the boat's position,
         heading, colours and pose, the water's time and wind, the sun, the sky
         colours and the camera. Any other change raises a ``fixed_in_place``
-        :class:`~oceanboat.errors.ParameterError` naming the parameter: it needs
+        :class:`~oceanboat.scene.errors.ParameterError` naming the parameter: it needs
         a new Renderer.
         """
-        from oceanboat.errors import ParameterError
-        from oceanboat.scene import fixed_changes
+        from oceanboat.scene.errors import ParameterError
+        from oceanboat.scene.model import fixed_changes
 
         _check_scene(scene)
         scene = world_scene(scene)
@@ -343,7 +343,7 @@ def band_seed(seed: int, first_row: int) -> int:
 def picture_bands(scene: Scene, spp: int | None = None) -> list[tuple[int, int]]:
     """(first row, row count) of the bands the picture of ``scene`` is rendered in.
 
-    Fixed by the width, height and samples per pixel alone (:data:`oceanboat.memory.MAX_LANES`):
+    Fixed by the width, height and samples per pixel alone (:data:`oceanboat.rendering.memory.MAX_LANES`):
     one process and any number of Dask workers render the same bands with
     the same seeds, so the picture is the same.
     """

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from oceanboat.errors import OceanboatError
+from oceanboat.scene.errors import OceanboatError
 
 #: Variants oceanboat supports: the CPU (LLVM) one, and CUDA where a GPU exists.
 VARIANTS = ("llvm_ad_rgb", "cuda_ad_rgb")
@@ -34,7 +34,7 @@ def load_mitsuba(variant: str = "llvm_ad_rgb") -> ModuleType:
         When the variant cannot be set (e.g. ``cuda_ad_rgb`` without a GPU).
     """
     if variant.startswith("llvm"):
-        from oceanboat.llvm import ensure_llvm
+        from oceanboat.rendering.llvm import ensure_llvm
 
         ensure_llvm()
     import mitsuba as mi

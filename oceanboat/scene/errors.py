@@ -2,7 +2,7 @@
 
 Every error that a user can cause is an :class:`OceanboatError`. It carries a
 message key and its fields rather than a finished sentence, so that the CLI can
-say it in the user's language (:mod:`oceanboat.i18n`); ``str(error)`` gives
+say it in the user's language (:mod:`oceanboat.scene.i18n`); ``str(error)`` gives
 the English text.
 """
 
@@ -17,7 +17,7 @@ class OceanboatError(Exception):
     Parameters
     ----------
     key
-        Message key in :data:`oceanboat.i18n.MESSAGES`.
+        Message key in :data:`oceanboat.scene.i18n.MESSAGES`.
     **fields
         Values substituted into the message.
     """
@@ -29,7 +29,7 @@ class OceanboatError(Exception):
 
     def message(self, lang: str = "en") -> str:
         """The error's text in ``lang`` (``"en"`` or ``"ru"``)."""
-        from oceanboat.i18n import translate
+        from oceanboat.scene.i18n import translate
 
         return translate(self.key, lang, **self.fields)
 
@@ -76,7 +76,7 @@ class _Reason:
         self.fields = fields
 
     def render(self, lang: str) -> str:
-        from oceanboat.i18n import translate
+        from oceanboat.scene.i18n import translate
 
         return translate(self.key, lang, **self.fields)
 
@@ -93,4 +93,4 @@ class OutputError(OceanboatError, OSError):
 
 
 class LLVMNotFoundError(OceanboatError, RuntimeError):
-    """No libLLVM that Dr.Jit 1.5 can use was found (see :mod:`oceanboat.llvm`)."""
+    """No libLLVM that Dr.Jit 1.5 can use was found (see :mod:`oceanboat.rendering.llvm`)."""

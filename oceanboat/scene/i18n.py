@@ -364,7 +364,7 @@ MESSAGES: dict[str, dict[str, str]] = {
     },
     "saved": {"en": "saved {path}", "ru": "сохранено: {path}"},
     "scene_ok": {"en": "{path}: the scene is valid", "ru": "{path}: сцена корректна"},
-    # oceanboat.wind (motion models, polar CSV files)
+    # oceanboat.boat.wind (motion models, polar CSV files)
     "positive_number": {
         "en": "please enter a finite number greater than 0",
         "ru": "введите конечное число больше 0",
@@ -409,7 +409,7 @@ MESSAGES: dict[str, dict[str, str]] = {
         "en": "please enter the path of a polar CSV file",
         "ru": "введите путь к CSV-файлу поляры",
     },
-    # oceanboat.animation (frame files)
+    # oceanboat.jobs.animation (frame files)
     "frames_exist": {
         "en": ("{path} already holds {count} frame(s) of this animation; use --resume to "
                "finish the sequence, or choose another folder"),
@@ -441,7 +441,7 @@ MESSAGES: dict[str, dict[str, str]] = {
         "en": "{rendered} frame(s) rendered, {kept} already complete, in {path}",
         "ru": "построено кадров: {rendered}, уже готовых: {kept}, в папке {path}",
     },
-    # oceanboat.vary and oceanboat.datasets (oceanboat dataset)
+    # oceanboat.jobs.vary and oceanboat.jobs.datasets (oceanboat dataset)
     "vary_missing": {
         "en": "missing: please give {field} ({choices})",
         "ru": "не задано: укажите {field} ({choices})",
@@ -536,7 +536,7 @@ def translate(key: str, lang: str = "en", **fields: Any) -> str:
     """The message ``key`` in ``lang`` with ``fields`` filled in.
 
     Fields named ``value`` and ``other_value`` are shown as TOML values; nested
-    reasons (see :class:`oceanboat.errors.ParameterError`) are translated too.
+    reasons (see :class:`oceanboat.scene.errors.ParameterError`) are translated too.
     """
     texts = MESSAGES[key]
     template = texts.get(lang) or texts["en"]

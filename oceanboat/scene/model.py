@@ -5,7 +5,7 @@ and no code runs from it. :func:`load_scene` reads and validates a file,
 :func:`scene_from_dict` validates a nested dict, :func:`apply_overrides` applies
 ``--set key=value`` overrides, :func:`save_scene` writes TOML back, and
 :func:`describe_parameters` lists every parameter with its unit, range and
-default. Frames and angles follow :mod:`oceanboat.frame`.
+default. Frames and angles follow :mod:`oceanboat.scene.frame`.
 
 Example
 -------
@@ -29,9 +29,9 @@ from typing import Any
 
 import tomli_w
 
-from oceanboat import memory
-from oceanboat.errors import NO_VALUE, ParameterError, SceneFileError
-from oceanboat.params import Param, check_value, param, plain_value, to_toml_value
+from oceanboat.rendering import memory
+from oceanboat.scene.errors import NO_VALUE, ParameterError, SceneFileError
+from oceanboat.scene.params import Param, check_value, param, plain_value, to_toml_value
 
 #: Largest scene file read [bytes]: a scene is a few kilobytes; a huge file is a mistake.
 MAX_SCENE_BYTES = 1 << 20
@@ -91,7 +91,7 @@ class RenderSettings:
 class Camera:
     """[camera]: a pinhole camera in the world frame (+x north, +y up, +z east).
 
-    With ``mount = "boat"`` or ``"buoy"`` it rides the sea (:mod:`oceanboat.mount`):
+    With ``mount = "boat"`` or ``"buoy"`` it rides the sea (:mod:`oceanboat.boat.mount`):
     position, direction, target and up are then given in the boat's or the buoy's frame.
     """
 
@@ -106,7 +106,7 @@ class Camera:
     up: tuple = param((0.0, 1.0, 0.0), "vector", "up vector", low=-1e6, high=1e6, updatable=True)
     follow_boat: bool = param(False, "bool", "in animations, keep the boat at the same "
                               "place in the frame", updatable=True)
-    mount: str = param("none", "choice", "what the camera rides (oceanboat.mount): none (position, "
+    mount: str = param("none", "choice", "what the camera rides (oceanboat.boat.mount): none (position, "
                        "direction, up in the world frame), boat (in the boat's frame: +x bow, +y up, "
                        "+z starboard, origin midships on the waterline; it follows the boat's pose) "
                        "or buoy (a buoy at position's x, z that heaves and tilts with the sea)",
@@ -513,7 +513,7 @@ def _unknown_key(prefix: str, key: str, allowed: list[str]) -> ParameterError:
     close = difflib.get_close_matches(key, allowed, n=1, cutoff=0.6)
     suggestion = ""
     if close:
-        from oceanboat.errors import _Reason
+        from oceanboat.scene.errors import _Reason
 
         suggestion = _Reason("did_you_mean", {"name": f"{prefix}.{close[0]}" if prefix
                                               else close[0]})
@@ -555,7 +555,7 @@ def _check_constraints(scene: Scene) -> None:
         raise ParameterError("water.persistence", scene.water.persistence, "number_above_range",
                              low=0, high=1)
     if scene.animation.polar is not None and scene.animation.motion == "polar":
-        from oceanboat.wind import load_polar
+        from oceanboat.boat.wind import load_polar
 
         load_polar(scene.animation.polar)  # read and parsed now, not first when the boom is set
     if r.boat_bsdf == "microfacet" and r.integrator != "path":
@@ -573,7 +573,7 @@ def _check_boat(b: Boat) -> None:
     elif b.model == "mesh":
         _check_mesh_boat(b)
     elif b.draft is None:
-        from oceanboat.boat import most_mass
+        from oceanboat.boat.meshes import most_mass
 
         most = most_mass(_seed_dimensions(b))
         if b.mass > most:  # the hull would be swamped
@@ -583,7 +583,7 @@ def _check_boat(b: Boat) -> None:
                              other="boat.board_height", other_value=b.board_height)
     for name in ("hull_texture", "sail_texture") if b.model == "seed" else ():
         if getattr(b, name) is not None:
-            from oceanboat.textures import check_texture
+            from oceanboat.boat.textures import check_texture
 
             check_texture(getattr(b, name), f"boat.{name}")
     for name in ("material", "sail_material", "mast_material") if b.model == "seed" else ():
@@ -592,7 +592,7 @@ def _check_boat(b: Boat) -> None:
 
 def _check_mesh_boat(b: Boat) -> None:
     """``boat.mesh`` given and a readable boat; a draft below its top; a mass it floats."""
-    from oceanboat import mesh_boat
+    from oceanboat.boat import mesh_boat
 
     if b.mesh is None:
         raise ParameterError("boat.mesh", NO_VALUE, "mesh_needed")
@@ -615,14 +615,14 @@ def _renamed(error: ParameterError, prefix: str) -> ParameterError:
 
 
 def _seed_dimensions(b: Boat):
-    from oceanboat.boat import BoatDimensions
+    from oceanboat.boat.meshes import BoatDimensions
 
     return BoatDimensions(length=b.length, width=b.width, board_height=b.board_height,
                           nose_length=b.nose_length, mast_height=b.mast_height,
                           sail_width=b.sail_width, sail_height=b.sail_height)
 
 
-#: The other key a seed-boat size is bounded by, per relation of :func:`oceanboat.boat.dimension_problems`.
+#: The other key a seed-boat size is bounded by, per relation of :func:`oceanboat.boat.meshes.dimension_problems`.
 _SEED_BOUNDS = {("nose_length", "<"): ("must_be_less", "boat.length"),
                 ("board_height", "<="): ("must_not_exceed", "boat.length"),
                 ("sail_height", "<="): ("must_not_exceed", "boat.mast_height")}
@@ -633,7 +633,7 @@ def _check_seed_boat(b: Boat) -> None:
 
     Checked for either model, as today: the seed keys keep values a hull can be built from.
     """
-    from oceanboat.boat import dimension_problems
+    from oceanboat.boat.meshes import dimension_problems
 
     sizes = {name: getattr(b, name) for name in ("length", "width", "board_height", "nose_length",
                                                    "mast_height", "sail_width", "sail_height")}
@@ -660,7 +660,7 @@ def _table_range(cls: type, name: str) -> tuple[float, float]:
 
 def _check_sloop(b: Boat) -> None:
     """The sloop's relations: beam 0.2–0.5 × length, rocker below the sheer, a mass it floats."""
-    from oceanboat import sloop
+    from oceanboat.boat import sloop
 
     p = b.sloop
     low, high = 0.2 * p.length, 0.5 * p.length
@@ -947,13 +947,13 @@ def portable_dict(scene: Scene) -> dict:
 
 def save_scene(scene: Scene, path: str | Path) -> None:
     """Write ``scene`` as TOML (atomically: a failed write leaves no file)."""
-    from oceanboat.outputs import atomic_write_bytes
+    from oceanboat.rendering.outputs import atomic_write_bytes
 
     atomic_write_bytes(Path(path), tomli_w.dumps(scene.to_dict()).encode("utf-8"))
 
 
 def parameter_table() -> list[tuple[str, Param, Any]]:
-    """Every parameter of the scene as (dotted name, :class:`~oceanboat.params.Param`, default).
+    """Every parameter of the scene as (dotted name, :class:`~oceanboat.scene.params.Param`, default).
 
     The one place that types, units, ranges, defaults, choices and the
     "updatable in place" flag are written (SPEC §20); everything else reads them here.

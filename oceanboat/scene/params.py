@@ -3,7 +3,7 @@
 A :class:`Param` describes one scene parameter; :func:`param` attaches it to a
 dataclass field. :func:`check_value` turns a raw value from a TOML file or a
 ``--set`` override into the field's Python value, or raises
-:class:`~oceanboat.errors.ParameterError` naming the parameter's dotted path,
+:class:`~oceanboat.scene.errors.ParameterError` naming the parameter's dotted path,
 the value given and what is allowed.
 """
 
@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from oceanboat.errors import ParameterError
+from oceanboat.scene.errors import ParameterError
 
 #: Example shown when a date and time is refused.
 DATETIME_EXAMPLE = "2024-07-15T17:30:00+03:00"
@@ -48,8 +48,8 @@ class Param:
     optional
         The parameter may be absent (its value is then ``None``).
     updatable
-        A loaded :class:`~oceanboat.rendering.Renderer` can change it in place
-        (:meth:`~oceanboat.rendering.Renderer.update`); ``False``: a new
+        A loaded :class:`~oceanboat.rendering.renderer.Renderer` can change it in place
+        (:meth:`~oceanboat.rendering.renderer.Renderer.update`); ``False``: a new
         Renderer is needed. ``None`` (not stated) counts as ``False``; every
         parameter of the scene states it (a test checks).
     """

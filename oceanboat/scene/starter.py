@@ -1,7 +1,7 @@
 """A commented starter scene: every parameter with its default, unit, range and meaning.
 
 ``oceanboat new FILE.toml`` writes :func:`starter_text`. Generated from the
-parameter table (:func:`oceanboat.scene.describe_parameters`), so it always
+parameter table (:func:`oceanboat.scene.model.describe_parameters`), so it always
 lists exactly the parameters this oceanboat knows, and it loads back as the
 default scene. Optional parameters without a default (``camera.target``, a
 texture) are written commented out.
@@ -13,7 +13,7 @@ from typing import Any
 
 import tomli_w
 
-from oceanboat.scene import SCENE_VERSION, default_scene, describe_parameters
+from oceanboat.scene.model import SCENE_VERSION, default_scene, describe_parameters
 
 HEADER = f"""\
 # An oceanboat scene (format version {SCENE_VERSION}), written by `oceanboat new`.

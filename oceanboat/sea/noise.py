@@ -20,7 +20,7 @@ agree.
   all be flat at the same points, which shows as a grid on the water.
 
 Coordinates: the noise plane (x, y) is the world's (x, z) plane in metres
-(:mod:`oceanboat.frame`): x north, y east. Angles in this plane are measured
+(:mod:`oceanboat.scene.frame`): x north, y east. Angles in this plane are measured
 from +x toward +y, i.e. they equal compass azimuths minus the scene rotation.
 
 References: H. Elias, "Perlin Noise" (web article, 1998); K. Perlin,

@@ -1,7 +1,7 @@
 """The directional wave spectrum of the sea (SPEC §15), in pure numpy.
 
 Frame and units: wavenumbers k = (k_x, k_z) in rad/m in the WORLD horizontal
-plane (+x north, +z east, :mod:`oceanboat.frame`); directions are radians
+plane (+x north, +z east, :mod:`oceanboat.scene.frame`); directions are radians
 measured from +x toward +z and name where the waves (and the wind) go TOWARD;
 heights in m, periods in s, ω in rad/s. Ψ(k_x, k_z) [m⁴] is one-sided in
 direction (the waves travel downwind), ∫∫Ψ dk_x dk_z = m₀ = Var η [m²].

@@ -5,7 +5,7 @@ scene's ``wind`` and ``water`` groups, builds (and caches) the ocean, and gives
 the renderer what it draws — the displaced mesh around the camera
 (:mod:`oceanboat.sea.mesh`) and the parameters of the ``spectral_water``
 BSDF (the cascades' slope fields and the slope budget). Nothing here imports
-Mitsuba; :mod:`oceanboat.mitsuba_scene` wraps the arrays.
+Mitsuba; :mod:`oceanboat.rendering.mitsuba_scene` wraps the arrays.
 """
 
 from __future__ import annotations

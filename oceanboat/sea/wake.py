@@ -129,12 +129,12 @@ class Track:
 def track_for(scene, t: float | None = None) -> Track:
     """The scene's boat as a :class:`Track` at the sea's clock ``t`` (default ``water.time``).
 
-    Position and speed from :func:`oceanboat.pose.boat_pose`; the course is the
+    Position and speed from :func:`oceanboat.boat.pose.boat_pose`; the course is the
     heading turned by the leeway; the boat is taken to have always sailed
     (``start`` −inf), so every frame of an animation sees a developed wake.
     """
-    from oceanboat.frame import compass_to_world
-    from oceanboat.pose import boat_pose, hull_particulars
+    from oceanboat.boat.pose import boat_pose, hull_particulars
+    from oceanboat.scene.frame import compass_to_world
 
     pose = boat_pose(scene, t)
     hull = hull_particulars(scene)
@@ -303,7 +303,7 @@ def with_wake(frame, t: float, track: Track, foam: bool = True):
 
 def tracks_for(scene, t: float | None = None) -> list[Track]:
     """Every boat of the scene as a :class:`Track`: the ``boat`` group, then each ``[[fleet]]`` entry."""
-    from oceanboat.scene_boat import fleet_scenes
+    from oceanboat.boat.scene_boat import fleet_scenes
 
     return [track_for(scene, t), *(track_for(sub, t) for sub in fleet_scenes(scene))]
 

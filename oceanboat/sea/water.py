@@ -4,7 +4,7 @@
   σ² = 0.003 + 5.12·10⁻³·v (v: wind speed [m/s] at 12.5 m), and its upwind
   and crosswind parts σu² = 3.16·10⁻³·v, σc² = 0.003 + 1.92·10⁻³·v.
 * Calibration: the water's height field is y = a·H(x, z), with H the
-  dimensionless fractal noise of :mod:`oceanboat.noise` and a the bump
+  dimensionless fractal noise of :mod:`oceanboat.sea.noise` and a the bump
   amplitude [m]. Its normals have tan²θ = a²·|∇H|², so the mean square slope
   is a²·E|∇H|². Octaves sit on independent (rotated, offset) lattices, so
   their slopes are uncorrelated and
@@ -88,12 +88,12 @@ def wind_stretch(wind_speed: float, *, octaves: int = 1, persistence: float = 0.
     The ratio of the along- to the across-wind mean square slope of the noise
     becomes σu²/σc², with (ku² + kc²)/2 = 1 so that the total mean square slope
     is unchanged; crests then run across the wind. Each octave's lattice is
-    turned by its jitter φ_i (:func:`oceanboat.noise.octave_jitter_deg`), which
+    turned by its jitter φ_i (:func:`oceanboat.sea.noise.octave_jitter_deg`), which
     mixes the two axes: with A = Σ W_i cos²φ_i / Σ W_i (W_i = (4p²)^i, the
     octave's share of slope variance) and B = 1 − A, the measured ratio is
     (A r + B)/(B r + A) for r = ku²/kc², solved here for r.
     """
-    from oceanboat.noise import octave_jitter_deg
+    from oceanboat.sea.noise import octave_jitter_deg
 
     v = max(float(wind_speed), ANISOTROPY_MIN_WIND)
     q = float(cox_munk_upwind(v)) / float(cox_munk_crosswind(v))
@@ -109,7 +109,7 @@ def wind_stretch(wind_speed: float, *, octaves: int = 1, persistence: float = 0.
 def measure_unit_slope_variance(kind: str, smoothing: bool, samples: int = 2_000_000,
                                 extent: float = 3000.0, seed: int = 1) -> float:
     """Re-measure E|∇n|² of one octave on the unit lattice (for :data:`UNIT_SLOPE_VARIANCE`)."""
-    from oceanboat import noise
+    from oceanboat.sea import noise
 
     rng = np.random.default_rng(seed)
     x = rng.uniform(-extent, extent, samples)
@@ -156,7 +156,7 @@ def noise_angle(wind_direction_deg: float, rotation_deg: float = 0.0) -> float:
     """Angle [deg from +x toward +z] of the direction the wind blows TOWARD.
 
     ``wind_direction_deg`` is the compass direction it blows FROM
-    (:mod:`oceanboat.frame`); the pattern drifts the opposite way.
+    (:mod:`oceanboat.scene.frame`); the pattern drifts the opposite way.
     """
     return (wind_direction_deg + 180.0 - rotation_deg) % 360.0
 
@@ -169,7 +169,7 @@ MAX_OCTAVES = 16
 def _number(what, value, low=-math.inf, high=math.inf, *, low_open=False):
     """A finite float in [low, high] (or (low, high]); a plain ValueError about this function's contract.
 
-    The scene's own ranges are checked where the scene is read (:mod:`oceanboat.scene`).
+    The scene's own ranges are checked where the scene is read (:mod:`oceanboat.scene.model`).
     """
     if (isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating))
             or not math.isfinite(value) or value < low or value > high or (low_open and value == low)):
@@ -242,7 +242,7 @@ def water_bsdf_dict(*, color, ior: float = 1.333, noise: str = "value", octaves:
     wind_direction_deg
         Compass direction the wind blows FROM [deg] (``wind.direction``).
     rotation_deg
-        Scene rotation [deg] (:mod:`oceanboat.frame`, ``sun.rotation``).
+        Scene rotation [deg] (:mod:`oceanboat.scene.frame`, ``sun.rotation``).
     time
         Time [s] of the pattern's evolution (``water.time``).
     seed

@@ -55,9 +55,9 @@ class Well:
 
 @functools.lru_cache(maxsize=8)
 def _sloop_well(boat) -> Well:
-    from oceanboat import sloop
-    from oceanboat.scene import Scene
-    from oceanboat.scene_boat import boat_export_meshes
+    from oceanboat.boat import sloop
+    from oceanboat.boat.scene_boat import boat_export_meshes
+    from oceanboat.scene.model import Scene
 
     p = boat.sloop
     L = p.length
@@ -92,7 +92,7 @@ def dry_well(positions: np.ndarray, faces: np.ndarray, well: Well, rot: np.ndarr
              origin: np.ndarray) -> np.ndarray:
     """``positions`` (V, 3) [m, world] with the vertices over ``well`` put below its sole.
 
-    ``rot``, ``origin``: the waterline frame in the world (:func:`oceanboat.mount.waterline_frame`).
+    ``rot``, ``origin``: the waterline frame in the world (:func:`oceanboat.boat.mount.waterline_frame`).
     """
     p = np.asarray(positions, dtype=np.float64)
     local = (p - origin) @ rot  # world → waterline frame
@@ -112,9 +112,9 @@ def dry_well(positions: np.ndarray, faces: np.ndarray, well: Well, rot: np.ndarr
 
 def dry_cockpits(frame, scene):
     """``frame`` (:class:`oceanboat.sea.surface.SeaFrame`) with no sea in the cockpit wells of the scene's boats."""
-    from oceanboat.mount import waterline_frame
-    from oceanboat.pose import boat_pose
-    from oceanboat.scene_boat import fleet_scenes
+    from oceanboat.boat.mount import waterline_frame
+    from oceanboat.boat.pose import boat_pose
+    from oceanboat.boat.scene_boat import fleet_scenes
 
     positions = frame.positions
     for boat_scene in (scene, *fleet_scenes(scene)):

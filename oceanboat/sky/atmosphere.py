@@ -25,7 +25,7 @@ Rayleigh part β_R = 0.0116 km⁻¹ at 550 nm (Bucholtz 1995, sea level) and an
 aerosol part β_a = 3.912 / V − β_R, and the aerosol confined to an exponential
 layer of scale height H_a = 1.2 km (Preetham et al.'s haze scale height; cf.
 McCartney, *Optics of the Atmosphere*, 1976), τ_a = β_a H_a and τ_R = 0.0977
-(Hansen & Travis 1974 at 550 nm, :func:`oceanboat.sun.rayleigh_optical_depth`):
+(Hansen & Travis 1974 at 550 nm, :func:`oceanboat.sky.sun.rayleigh_optical_depth`):
 
     T = 1 + (3.912 / V − β_R) · H_a / τ_R.
 
@@ -50,7 +50,7 @@ RAYLEIGH_OPTICAL_DEPTH = 0.0977
 HAZE_SCALE_HEIGHT_KM = 1.2
 #: Turbidity range of Mitsuba's ``sunsky`` (Hosek–Wilkie's fitted range).
 TURBIDITY_RANGE = (1.0, 10.0)
-#: Visibility [km] that the clear-sky sun of :mod:`oceanboat.sun` (Meinel's model)
+#: Visibility [km] that the clear-sky sun of :mod:`oceanboat.sky.sun` (Meinel's model)
 #: stands for: the "clear" 23 km of LOWTRAN/MODTRAN's standard rural aerosol.
 CLEAR_VISIBILITY_KM = 23.0
 #: Asymmetry parameter of fog droplets' scattering (Mie, visible light).

@@ -1,7 +1,7 @@
 """Mitsuba's ``sunsky`` evaluated at the sky's directions, fast enough for every frame.
 
 :func:`sunsky_baker` keeps, per Mitsuba variant and map size, the directions of
-:func:`oceanboat.sky.sky_directions` in ``sunsky``'s frame as an opaque Dr.Jit
+:func:`oceanboat.sky.envmap.sky_directions` in ``sunsky``'s frame as an opaque Dr.Jit
 array and two ``sunsky`` emitters (its sky alone, its sun alone). A new sun or
 turbidity is written into them through ``mi.traverse`` rather than loading new
 ones, and the sky is one kernel over those directions: in an animation whose
@@ -16,7 +16,7 @@ from types import ModuleType
 
 import numpy as np
 
-from oceanboat import sky as skymod
+from oceanboat.sky import envmap as skymod
 
 #: Rec. 709 luminance weights.
 LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
@@ -34,14 +34,14 @@ def to_sunsky_frame(d: np.ndarray) -> np.ndarray:
 
 
 class SunskyBaker:
-    """``sunsky``'s sky at :func:`oceanboat.sky.sky_directions`, scaled to oceanboat's sun.
+    """``sunsky``'s sky at :func:`oceanboat.sky.envmap.sky_directions`, scaled to oceanboat's sun.
 
     Parameters
     ----------
     mi
         The ``mitsuba`` module with a variant set.
     width, height
-        Size of the lat-long map (:data:`oceanboat.sky.ENVMAP_SIZE`).
+        Size of the lat-long map (:data:`oceanboat.sky.envmap.ENVMAP_SIZE`).
     """
 
     def __init__(self, mi: ModuleType, width: int, height: int) -> None:

@@ -18,7 +18,7 @@ Two position models (SPEC §3, details and measured accuracy in docs/sun.md):
     degrees (17° at Madrid) are expected; docs/sun.md has the table.
 
 Directions are unit vectors toward the sun in the world frame of
-:mod:`oceanboat.frame` (+x north, +y up, +z east, turned by the scene
+:mod:`oceanboat.scene.frame` (+x north, +y up, +z east, turned by the scene
 rotation ``rotation_deg``). Azimuths are degrees clockwise from north in
 [0, 360); elevations are degrees above the horizon.
 
@@ -40,8 +40,8 @@ from typing import Any
 
 import numpy as np
 
-from oceanboat.frame import compass_to_world
-from oceanboat.params import DATETIME_EXAMPLE
+from oceanboat.scene.frame import compass_to_world
+from oceanboat.scene.params import DATETIME_EXAMPLE
 
 # --------------------------------------------------------------------------
 # Constants (the one place for them)
@@ -97,7 +97,7 @@ class SunPosition:
         90° − ``elevation_deg``.
     direction
         Unit vector (x, y, z) toward the sun in the world frame
-        (:mod:`oceanboat.frame`), turned by ``rotation_deg``.
+        (:mod:`oceanboat.scene.frame`), turned by ``rotation_deg``.
     model
         ``"precise"`` or ``"simple"``.
     datetime
@@ -385,7 +385,7 @@ def sun_position(when: _dt.datetime, latitude_deg: float, longitude_deg: float, 
         ``"precise"`` (default) or ``"simple"`` (``sun.model``).
     rotation_deg
         Scene rotation [deg] (``sun.rotation``): compass azimuth of the world
-        +x axis, see :mod:`oceanboat.frame`. Changes only ``direction``.
+        +x axis, see :mod:`oceanboat.scene.frame`. Changes only ``direction``.
     refraction
         If true, ``elevation_deg`` and ``direction`` are apparent (refracted
         with :func:`refraction_deg` at standard conditions), else geometric.
@@ -421,7 +421,7 @@ def sunsky_direction_to_world(v_sunsky, rotation_deg: float = 0.0) -> np.ndarray
     +X south, +Y west, +Z up (a mirrored compass, whatever its docs say):
     north = −X, east = −Y, up = +Z. This returns the same direction in
     oceanboat's world frame (+x north, +y up, +z east) turned by
-    ``rotation_deg`` as :func:`oceanboat.frame.compass_to_world` does.
+    ``rotation_deg`` as :func:`oceanboat.scene.frame.compass_to_world` does.
 
     Parameters
     ----------
@@ -429,7 +429,7 @@ def sunsky_direction_to_world(v_sunsky, rotation_deg: float = 0.0) -> np.ndarray
         Vector of shape (3,) (any length > 0) from a ``sunsky`` emitter
         loaded with the default (identity) ``to_world``.
     rotation_deg
-        Scene rotation [deg], see :mod:`oceanboat.frame`.
+        Scene rotation [deg], see :mod:`oceanboat.scene.frame`.
 
     Returns
     -------

@@ -6,11 +6,12 @@ import math
 
 import numpy as np
 import pytest
+
 from oceanboat.plugins.attributes import ATTRIBUTES
 
-from oceanboat import noise, water
-
 #: float32 kernel vs float64 numpy: values and gradients of one octave on the
+from oceanboat.sea import noise, water
+
 #: unit lattice (|coords| ≤ 300 → ulp ≈ 3·10⁻⁵ of the fraction).
 KERNEL_TOLERANCE = 2e-5
 #: Fractal sums (6 octaves, lattice coords up to ~10⁴), relative to the largest value.

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from oceanboat import sky as skymod
+from oceanboat.sky import envmap as skymod
 
 
 def _sky(mi, width=64, height=33, rows=16):

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import oceanboat
-from oceanboat.mitsuba_scene import spectral_water_bsdf
+from oceanboat.rendering.mitsuba_scene import spectral_water_bsdf
 from oceanboat.sea import surface
 
 
@@ -108,6 +108,7 @@ def test_chi2_with_foam(mi, water_dict, threshold):
 def test_full_foam_is_a_lambertian_of_the_foam_albedo(mi, water_dict):
     """With full cover the BSDF is Lambert with albedo 0.55 (Whitlock et al. 1982: 0.5–0.6)."""
     import drjit as dr
+
     from oceanboat.plugins.spectral_water import FOAM_ALBEDO
 
     bsdf = mi.load_dict({**water_dict, "foam_threshold": 50.0})

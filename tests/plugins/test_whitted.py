@@ -438,7 +438,7 @@ def test_textures_show_in_the_render(mi, name):
 
     from PIL import Image
 
-    from oceanboat.materials import HULL, material_bsdf_dict
+    from oceanboat.boat.materials import HULL, material_bsdf_dict
 
     path = Path(__file__).resolve().parents[2] / "scenes" / "textures" / name
     texture = np.asarray(Image.open(path).convert("RGB"), float) / 255

@@ -1,4 +1,4 @@
-"""Tests of the ``whitted_material`` BSDF and of :mod:`oceanboat.materials`."""
+"""Tests of the ``whitted_material`` BSDF and of :mod:`oceanboat.boat.materials`."""
 
 from __future__ import annotations
 
@@ -8,8 +8,7 @@ import struct
 import numpy as np
 import pytest
 
-from oceanboat.errors import ParameterError
-from oceanboat.materials import (
+from oceanboat.boat.materials import (
     HULL,
     MAST,
     SAIL,
@@ -19,6 +18,7 @@ from oceanboat.materials import (
     material_bsdf_dict,
     texture_source,
 )
+from oceanboat.scene.errors import ParameterError
 
 #: Lanes for the Monte Carlo estimates below (a few ms each).
 LANES = 200_000
