@@ -555,9 +555,13 @@ def _check_constraints(scene: Scene) -> None:
         raise ParameterError("water.persistence", scene.water.persistence, "number_above_range",
                              low=0, high=1)
     if scene.animation.polar is not None and scene.animation.motion == "polar":
-        from oceanboat.wind import load_polar
+        from oceanboat.wind import PolarFileError, load_polar
 
-        load_polar(scene.animation.polar)  # read and parsed now, not first when the boom is set
+        try:
+            load_polar(scene.animation.polar)  # read and parsed now, not first when the boom is set
+        except PolarFileError as error:
+            raise ParameterError("animation.polar", error.shown, error.reason_key,
+                                 **error.fields) from None
     if r.boat_bsdf == "microfacet" and r.integrator != "path":
         raise ParameterError("render.boat_bsdf", r.boat_bsdf, "microfacet_needs_path",
                              other="render.integrator", other_value="path")

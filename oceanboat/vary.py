@@ -79,6 +79,7 @@ import numpy as np
 
 from oceanboat.errors import NO_VALUE, ParameterError
 from oceanboat.params import Param, check_value, plain_value
+from oceanboat.scene import MAX_FLEET
 
 #: Distributions and their fields (required, optional).
 DISTRIBUTIONS = {
@@ -102,8 +103,6 @@ BOAT_DERIVED = {
     "bearing": Param("float", "direction of the boat from the camera's view, clockwise seen from above",
                      unit="deg", low=-180.0, high=180.0),
 }
-#: Most ``[[fleet]]`` entries (as :data:`oceanboat.scene.MAX_FLEET`).
-MAX_FLEET = 64
 #: ``fleet.count``: the number of ``[[fleet]]`` entries an image holds (boats beside boat 1).
 FLEET_COUNT = Param("int", "number of [[fleet]] entries (boats beside boat 1)", low=0, high=MAX_FLEET)
 #: A fleet boat placed by range and bearing keeps this many hull lengths (the larger) from earlier boats.

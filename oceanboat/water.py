@@ -217,59 +217,36 @@ def water_bsdf_dict(*, color, ior: float = 1.333, noise: str = "value", octaves:
                     camera=(0.0, 0.0, 0.0), anisotropic: bool = True, roughness: bool = False) -> dict:
     """The Mitsuba dict of the ``perlin_water`` BSDF for the scene's water.
 
-    Parameters
-    ----------
+    Each keyword is the scene parameter of the same name (``water.<name>``;
+    ``wind_speed`` [m/s] and ``wind_direction_deg`` [deg, the wind blows FROM]
+    are ``wind.speed`` and ``wind.direction``, ``rotation_deg`` is
+    ``sun.rotation``, ``seed`` is ``render.seed``, ``time`` [s] is
+    ``water.time``): its unit, range and default are those of the scene's
+    parameter table (``oceanboat params``), the one place they are written.
+    The others:
+
     color
-        Water body colour, linear RGB, each in [0, 1] (``water.color``).
-    ior
-        Index of refraction of water relative to air, 1–3 (``water.ior``).
-    noise
-        ``"value"`` or ``"gradient"`` (``water.noise``).
-    octaves
-        Number of octaves, 1–16 (``water.octaves``).
-    persistence
-        Amplitude ratio between octaves, (0, 1] (``water.persistence``).
-    frequency
-        Base frequency [lattice cells (cycles) per metre], (0, 1000]
-        (``water.frequency``).
-    smoothing
-        Elias's neighbour smoothing of value noise (``water.smoothing``).
+        Water body colour, linear RGB.
     amplitude
-        Bump amplitude a [m] of the height field y = a·H, ≥ 0; None: from
-        the wind via Cox–Munk (``water.amplitude``).
-    wind_speed
-        [m/s], 0–40 (``wind.speed``).
-    wind_direction_deg
-        Compass direction the wind blows FROM [deg] (``wind.direction``).
-    rotation_deg
-        Scene rotation [deg] (:mod:`oceanboat.frame`, ``sun.rotation``).
-    time
-        Time [s] of the pattern's evolution (``water.time``).
-    seed
-        Integer seed of the lattice offsets (``render.seed``).
+        Bump amplitude a [m] of the height field y = a·H; None: from the wind
+        via Cox–Munk.
     footprint_per_metre
         Pixel footprint per metre of distance [rad], ≈ fov / width, for the
         far-field fading of fine octaves; 0 disables the fading.
     camera
-        Camera position (x, y, z) [m] (``camera.position``): the fading uses
-        the camera's pixel footprint on the sea at each point, whichever ray
-        meets it, and float precision is best near it.
+        Camera position (x, y, z) [m]: the fading uses the camera's pixel
+        footprint on the sea at each point, whichever ray meets it.
     anisotropic
         Stretch the pattern along the wind per Cox–Munk's upwind/crosswind ratio.
     roughness
-        Hand the slope variance of the octaves the footprint fades to a microfacet
-        roughness (``water.noise_roughness``); False is the original's smooth water.
+        Hand the slope variance of the octaves the footprint fades to a
+        microfacet roughness (``water.noise_roughness``); False is the
+        original's smooth water.
 
-    Returns
-    -------
-    dict for ``mi.load_dict`` (``{"type": "perlin_water", ...}``).
-
-    Raises
-    ------
-    ValueError
-        When a value breaks this function's contract (a reflectance outside
-        [0, 1], ior < 1, persistence or frequency ≤ 0, a non-finite number...).
-        The scene's ranges are checked where the scene is read.
+    Returns ``{"type": "perlin_water", ...}`` for ``mi.load_dict``. Raises
+    ``ValueError`` when a value breaks this function's own contract (a
+    reflectance outside [0, 1], ior < 1, persistence or frequency ≤ 0, a
+    non-finite number...); the scene's ranges are checked where the scene is read.
     """
     (color, ior, octaves, persistence, frequency, wind_speed, wind_direction_deg, rotation_deg, time, seed,
      footprint_per_metre) = _checked_arguments(color, ior, noise, octaves, persistence, frequency, smoothing,

@@ -41,7 +41,6 @@ from pathlib import Path
 
 import numpy as np
 
-from oceanboat.errors import ParameterError
 from oceanboat.frame import compass_to_world
 
 #: Metres per second in one knot (1 international nautical mile = 1852 m per hour).
@@ -234,6 +233,20 @@ def generic_polar() -> Polar:
 MAX_POLAR_BYTES = 1 << 20
 
 
+class PolarFileError(ValueError):
+    """A polar CSV that cannot be read or parsed.
+
+    ``shown`` is the path (or ``"generic"``), ``reason_key`` and ``fields`` the
+    message of :mod:`oceanboat.i18n` that says what is wrong and on which line:
+    the scene's validation turns it into the ``animation.polar`` error.
+    """
+
+    def __init__(self, shown: str, reason_key: str, **fields):
+        details = ", ".join(f"{k}={v}" for k, v in fields.items())
+        super().__init__(f"polar file {shown}: {reason_key}" + (f" ({details})" if details else ""))
+        self.shown, self.reason_key, self.fields = shown, reason_key, fields
+
+
 def load_polar(path: str | os.PathLike) -> Polar:
     """Read and validate a polar CSV (format in docs/motion.md).
 
@@ -245,9 +258,9 @@ def load_polar(path: str | os.PathLike) -> Polar:
 
     Raises
     ------
-    ParameterError
-        Naming ``animation.polar``, when the file is missing, unreadable or
-        malformed; the message says what is wrong and on which line.
+    PolarFileError
+        When the file is missing, unreadable or malformed (what is wrong and on
+        which line).
     """
     shown = str(path)
     p = Path(path)
@@ -255,30 +268,30 @@ def load_polar(path: str | os.PathLike) -> Polar:
         is_file = p.is_file()
         size = p.stat().st_size if is_file else 0
     except (OSError, ValueError) as error:  # a name too long, a loop of links
-        raise ParameterError("animation.polar", shown, "path_invalid",
+        raise PolarFileError(shown, "path_invalid",
                              detail=getattr(error, "strerror", None) or str(error)) from None
     if not is_file:
-        raise ParameterError("animation.polar", shown, "file_exists")
+        raise PolarFileError(shown, "file_exists")
     if size > MAX_POLAR_BYTES:
-        raise ParameterError("animation.polar", shown, "file_too_large", size=size,
+        raise PolarFileError(shown, "file_too_large", size=size,
                              limit=MAX_POLAR_BYTES)
     try:
         with open(p, "rb") as handle:
             text = handle.read(MAX_POLAR_BYTES + 1).decode("utf-8-sig")
     except (OSError, UnicodeDecodeError) as error:
-        raise ParameterError("animation.polar", shown, "polar_unreadable",
+        raise PolarFileError(shown, "polar_unreadable",
                              detail=str(error)) from None
     if len(text) > MAX_POLAR_BYTES:
-        raise ParameterError("animation.polar", shown, "file_too_large", size=len(text),
+        raise PolarFileError(shown, "file_too_large", size=len(text),
                              limit=MAX_POLAR_BYTES)
     return _parse_polar(text, shown, shown)
 
 
 def _parse_polar(text: str, shown: str, source: str) -> Polar:
-    """Parse polar CSV text; errors name ``animation.polar`` = ``shown``."""
+    """Parse polar CSV text; errors (:class:`PolarFileError`) show the file as ``shown``."""
 
-    def fail(key: str, **fields) -> ParameterError:
-        return ParameterError("animation.polar", shown, key, **fields)
+    def fail(key: str, **fields) -> PolarFileError:
+        return PolarFileError(shown, key, **fields)
 
     def number(cell: str, line: int) -> float:
         try:

@@ -409,6 +409,87 @@ class WhittedIntegrator(mi.SamplingIntegrator):
 
     # -- the tree ---------------------------------------------------------------
 
+    def _arrive(self, scene, env, ray, si, active, primary, hide, att, beta):
+        """What a ray segment brings before its hit is shaded.
+
+        The sky where it escapes, an emitter it meets (unless light sampling
+        already counted it), Beer–Lambert absorption inside an object and the air's
+        extinction and airlight (Koschmieder) up to a surface hit. Returns (the
+        radiance gathered, the new weight, the hits to shade).
+        """
+        hit = active & si.is_valid()
+        escaped = active & ~si.is_valid()
+        gathered = mi.Color3f(0.0)
+        # Inside an absorbing object: exp(−a·t) to the next hit (0 if the ray escapes).
+        beta = dr.select(active & (att > 0), beta * dr.exp(-att * si.t), beta)
+        show = mi.Bool(True) if not self.hide_emitters else ~primary
+        if env is not None:
+            # Conditional, not masked: packets without escaped rays skip the lookup.
+            sky = escaped & show
+            gathered += dr.if_stmt((si, sky, beta), sky,
+                                   lambda si, sky, beta: beta * env.eval(si, sky),
+                                   lambda si, sky, beta: mi.Color3f(0.0),
+                                   label="whitted_sky")
+        emitter = si.emitter(scene, hit)
+        emissive = hit & (emitter != None)  # noqa: E711 (pointer comparison, per lane)
+        seen = emissive & show & ~hide
+        gathered += dr.select(seen, beta * emitter.eval(si, seen), 0.0)
+        shade = hit & ~emissive
+        if self.extinction > 0.0:
+            # The segment to a surface hit lets T = exp(-β t) of that surface through and
+            # adds (1 - T) of the horizon sky's airlight; rays that escape, or meet the
+            # sun, already see the sky.
+            t_air = dr.exp(-self.m_extinction * si.t)
+            gathered += dr.select(shade, beta * (1.0 - t_air) * horizon_radiance(env, si, ray.d, shade),
+                                  0.0)
+            beta = dr.select(shade, beta * t_air, beta)
+        return gathered, beta, shade
+
+    @staticmethod
+    def _follow(sampler, children, current, pending):
+        """The next ray of each lane: a child of this hit, or the parked one.
+
+        Follow the heavier child and park the other in the lane's one pending slot,
+        or choose between them at random (weight divided by its probability) if the
+        slot is taken; a lane without children resumes its parked ray.
+        ``children``: (ray_r, ray_t, beta_r, beta_t, live_r, live_t, hide_r, att_t);
+        ``current``: (active, ray, beta, depth, hide, att); ``pending``: (origin,
+        direction, weight, depth, valid, hide, att) of the parked rays. Returns the
+        new ``current`` and ``pending``.
+        """
+        ray_r, ray_t, beta_r, beta_t, live_r, live_t, hide_r, att_t = children
+        active, ray, beta, depth, hide, att = current
+        pend_o, pend_d, pend_w, pend_depth, pend_valid, pend_hide, pend_att = pending
+        m_r = _max3(beta_r)
+        m_t = _max3(beta_t)
+        both = live_r & live_t
+        park = both & ~pend_valid
+        choose = both & pend_valid
+        p_r = m_r / dr.maximum(m_r + m_t, 1e-30)
+        u = sampler.next_1d(choose)
+        follow_r = dr.select(choose, u < p_r, dr.select(both, m_r >= m_t, live_r))
+        scale = dr.select(choose, dr.select(follow_r, dr.rcp(p_r), dr.rcp(1.0 - p_r)), 1.0)
+        pend_o = dr.select(park, dr.select(follow_r, ray_t.o, ray_r.o), pend_o)
+        pend_d = dr.select(park, dr.select(follow_r, ray_t.d, ray_r.d), pend_d)
+        pend_w = dr.select(park, dr.select(follow_r, beta_t, beta_r), pend_w)
+        pend_depth = dr.select(park, depth + 1, pend_depth)
+        pend_hide = dr.select(park, ~follow_r & hide_r, pend_hide)
+        pend_att = dr.select(park, dr.select(follow_r, att_t, att), pend_att)
+        pend_valid |= park
+
+        go_on = live_r | live_t
+        resume = active & ~go_on & pend_valid
+        next_ray = dr.select(follow_r, ray_r, ray_t)
+        beta = dr.select(go_on, dr.select(follow_r, beta_r, beta_t) * scale,
+                         dr.select(resume, pend_w, beta))
+        ray = dr.select(go_on, next_ray, dr.select(resume, mi.Ray3f(pend_o, pend_d), ray))
+        depth = dr.select(go_on, depth + 1, dr.select(resume, pend_depth, depth))
+        hide = dr.select(go_on, follow_r & hide_r, dr.select(resume, pend_hide, hide))
+        att = dr.select(go_on, dr.select(follow_r, att, att_t), dr.select(resume, pend_att, att))
+        pend_valid &= ~resume
+        return ((go_on | resume, ray, beta, depth, hide, att),
+                (pend_o, pend_d, pend_w, pend_depth, pend_valid, pend_hide, pend_att))
+
     @dr.syntax
     def sample(self, scene, sampler, ray, medium=None, active=True):
         env = scene.environment()
@@ -424,59 +505,27 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         depth = mi.UInt32(0)
         primary = mi.Bool(True)
         rays = mi.Float(0.0)
-        # The pending slot: one parked child ray per lane.
-        pend_o = mi.Point3f(0.0)
-        pend_d = mi.Vector3f(0.0, 0.0, 1.0)
-        pend_w = mi.Color3f(0.0)
-        pend_depth = mi.UInt32(0)
-        pend_valid = mi.Bool(False)
         hide = mi.Bool(False)  # this ray left a glint surface: emitters were light-sampled
-        pend_hide = mi.Bool(False)
         att = mi.Float(0.0)  # Beer–Lambert absorption (1/m) of the object this ray is inside
-        pend_att = mi.Float(0.0)
-        aov_depth = mi.Float(0.0)
-        aov_n = mi.Vector3f(0.0)
-        aov_boat = mi.Float(0.0)
-        aov_slope = mi.Vector3f(0.0)  # unresolved slope variance at the primary hit
-        aov_foam = mi.Float(0.0)  # whitecap cover at the primary hit
+        # The pending slot: one parked child ray per lane (see _follow).
+        pending = (mi.Point3f(0.0), mi.Vector3f(0.0, 0.0, 1.0), mi.Color3f(0.0), mi.UInt32(0),
+                   mi.Bool(False), mi.Bool(False), mi.Float(0.0))
+        # AOVs at the primary hit: depth, normal, boat mask, unresolved slope variance, foam.
+        aov = (mi.Float(0.0), mi.Vector3f(0.0), mi.Float(0.0), mi.Vector3f(0.0), mi.Float(0.0))
 
         while dr.hint(active, max_iterations=2 * (max_depth + 1), label="whitted"):
             si = scene.ray_intersect(ray, mi.RayFlags.All, False, active)
             if self.count_rays:
                 rays += dr.select(active, 1.0, 0.0)
-            hit = active & si.is_valid()
-            escaped = active & ~si.is_valid()
-            # Inside an absorbing object: exp(−a·t) to the next hit (0 if the ray escapes).
-            beta = dr.select(active & (att > 0), beta * dr.exp(-att * si.t), beta)
-            show = mi.Bool(True) if not self.hide_emitters else ~primary
-
-            if env is not None:
-                # Conditional, not masked: packets without escaped rays skip the lookup.
-                sky = escaped & show
-                result += dr.if_stmt((si, sky, beta), sky,
-                                     lambda si, sky, beta: beta * env.eval(si, sky),
-                                     lambda si, sky, beta: mi.Color3f(0.0),
-                                     label="whitted_sky")
-            emitter = si.emitter(scene, hit)
-            emissive = hit & (emitter != None)  # noqa: E711 (pointer comparison, per lane)
-            result += dr.select(emissive & show & ~hide,
-                                beta * emitter.eval(si, emissive & show & ~hide), 0.0)
-            shade = hit & ~emissive
-            if self.extinction > 0.0:
-                # Aerial perspective (Koschmieder): the segment to a surface hit lets
-                # T = exp(-β t) of that surface through and adds (1 - T) of the horizon
-                # sky's airlight; rays that escape, or meet the sun, already see the sky.
-                t_air = dr.exp(-self.m_extinction * si.t)
-                result += dr.select(shade, beta * (1.0 - t_air)
-                                    * horizon_radiance(env, si, ray.d, shade), 0.0)
-                beta = dr.select(shade, beta * t_air, beta)
+            gathered, beta, shade = self._arrive(scene, env, ray, si, active, primary, hide, att, beta)
+            result += gathered
 
             # The shading of the hits runs inside a symbolic conditional: in the LLVM
             # backend a SIMD packet whose lanes all escaped (the sky, the refracted rays
             # that leave the water downwards) branches over it instead of executing it
             # masked. The light samples are drawn here, outside it, in the original order.
             samples = [sampler.next_2d(shade) for _ in lights]
-            (local, n_rays, nf, ray_r, ray_t, beta_r, beta_t, live_r, live_t, hide_r, att_t) = dr.if_stmt(
+            (local, n_rays, nf, *children) = dr.if_stmt(
                 (si, ray, beta, depth, shade, samples), shade,
                 lambda *args: self._shade(scene, lights, *args),
                 lambda *args: self._no_shade(*args),
@@ -484,45 +533,16 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             result += beta * local
             if self.count_rays:
                 rays += n_rays
-
             if want_aovs:
-                aov_depth, aov_n, aov_boat, aov_slope, aov_foam = _primary_aovs(
-                    si, nf, primary & hit, boat_shapes, aov_depth, aov_n, aov_boat, aov_slope, aov_foam)
+                aov = _primary_aovs(si, nf, primary & active & si.is_valid(), boat_shapes, *aov)
 
-            m_r = _max3(beta_r)
-            m_t = _max3(beta_t)
-            both = live_r & live_t
-            park = both & ~pend_valid
-            # Follow the heavier child; park the other, or choose at random if the slot is taken.
-            choose = both & pend_valid
-            p_r = m_r / dr.maximum(m_r + m_t, 1e-30)
-            u = sampler.next_1d(choose)
-            follow_r = dr.select(choose, u < p_r, dr.select(both, m_r >= m_t, live_r))
-            scale = dr.select(choose, dr.select(follow_r, dr.rcp(p_r), dr.rcp(1.0 - p_r)), 1.0)
-            pend_o = dr.select(park, dr.select(follow_r, ray_t.o, ray_r.o), pend_o)
-            pend_d = dr.select(park, dr.select(follow_r, ray_t.d, ray_r.d), pend_d)
-            pend_w = dr.select(park, dr.select(follow_r, beta_t, beta_r), pend_w)
-            pend_depth = dr.select(park, depth + 1, pend_depth)
-            pend_hide = dr.select(park, ~follow_r & hide_r, pend_hide)
-            pend_att = dr.select(park, dr.select(follow_r, att_t, att), pend_att)
-            pend_valid |= park
-
-            go_on = live_r | live_t
-            resume = active & ~go_on & pend_valid
-            next_ray = dr.select(follow_r, ray_r, ray_t)
-            beta = dr.select(go_on, dr.select(follow_r, beta_r, beta_t) * scale,
-                             dr.select(resume, pend_w, beta))
-            ray = dr.select(go_on, next_ray,
-                            dr.select(resume, mi.Ray3f(pend_o, pend_d), ray))
-            depth = dr.select(go_on, depth + 1, dr.select(resume, pend_depth, depth))
-            hide = dr.select(go_on, follow_r & hide_r, dr.select(resume, pend_hide, hide))
-            att = dr.select(go_on, dr.select(follow_r, att, att_t), dr.select(resume, pend_att, att))
-            pend_valid &= ~resume
+            (active, ray, beta, depth, hide, att), pending = self._follow(
+                sampler, children, (active, ray, beta, depth, hide, att), pending)
             primary = mi.Bool(False)
-            active = go_on | resume
 
         aovs = []
         if want_aovs:
+            aov_depth, aov_n, aov_boat, aov_slope, aov_foam = aov
             aovs = [aov_depth, aov_n.x, aov_n.y, aov_n.z, aov_boat, aov_slope.x, aov_slope.z, aov_foam]
         if self.count_rays:
             aovs.append(rays)

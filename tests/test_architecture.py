@@ -17,13 +17,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: Longest function allowed [lines, its docstring included].
 MAX_FUNCTION_LINES = 80
-#: Functions over the limit in files other engineers are editing now (the spectral sea, the
-#: Whitted integrator, boat motion, the dataset): not split in this change; the test fails if
-#: one grows, and each is to be split when its file is free (issue 15).
-LONG_FUNCTIONS_ALLOWED = {
-    ("plugins/whitted.py", "sample"): 121,    # the glint's hidden-emitter slot and the slope/foam AOVs
-    ("oceanboat/water.py", "water_bsdf_dict"): 95,  # its checks split out; 55 of its lines are the docstring
-}
+#: Functions allowed over the limit, (file, name) → lines: none since whitted.sample and
+#: water_bsdf_dict were split (issue 15); an entry would fail the test if its function grew.
+LONG_FUNCTIONS_ALLOWED: dict[tuple[str, str], int] = {}
 
 
 def _modules() -> dict[str, Path]:

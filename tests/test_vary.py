@@ -213,12 +213,6 @@ def test_the_default_vary_can_yield_several_boats_in_view(base):
     assert max(counts) == 2 and min(counts) == 0
 
 
-def test_vary_and_scene_agree_on_the_most_fleet_entries():
-    from oceanboat import scene, vary
-
-    assert vary.MAX_FLEET == scene.MAX_FLEET
-
-
 def test_cli_bad_fleet_vary_exit_2_and_writes_nothing(tmp_path):
     vary = tmp_path / "vary.toml"
     vary.write_text('[fleet.count]\ndist = "uniform"\nlow = 0\nhigh = 99\n')

@@ -8,9 +8,11 @@ import pytest
 
 from oceanboat.errors import ParameterError
 from oceanboat.i18n import MESSAGES
+from oceanboat.scene import apply_overrides, default_scene
 from oceanboat.wind import (
     KNOT_MPS,
     BoatState,
+    PolarFileError,
     boat_speed,
     boom_angle,
     generic_polar,
@@ -203,30 +205,39 @@ def test_polar_path_accepted(tmp_path):
     ("twa_deg/tws_kn, 4\n45,1\n180,2\n", "polar_size"),
 ])
 def test_malformed_polar(tmp_path, text, reason):
+    # The lower layer raises a plain ValueError about its file (no scene key) ...
     path = write(tmp_path, text)
-    with pytest.raises(ParameterError) as caught:
+    with pytest.raises(PolarFileError) as caught:
         load_polar(path)
-    assert caught.value.parameter == "animation.polar"
-    assert caught.value.reason_key == reason
-    assert str(caught.value).startswith("animation.polar = ")
-    assert caught.value.message("ru") != str(caught.value)
+    assert caught.value.reason_key == reason and caught.value.shown == str(path)
+    assert "animation.polar" not in str(caught.value)
+    # ... and the scene's validation names the parameter, in both languages.
+    with pytest.raises(ParameterError) as named:
+        apply_overrides(default_scene(), {"animation.motion": "polar", "animation.polar": str(path)})
+    assert named.value.parameter == "animation.polar"
+    assert named.value.reason_key == reason
+    assert str(named.value).startswith("animation.polar = ")
+    assert named.value.message("ru") != str(named.value)
 
 
 def test_polar_missing_and_binary(tmp_path):
-    with pytest.raises(ParameterError) as caught:
+    with pytest.raises(PolarFileError) as caught:
         load_polar(tmp_path / "nope.csv")
-    assert (caught.value.parameter, caught.value.reason_key) == ("animation.polar", "file_exists")
+    assert caught.value.reason_key == "file_exists"
     binary = tmp_path / "bin.csv"
     binary.write_bytes(b"\xff\xfe\x00\x81")
-    with pytest.raises(ParameterError) as caught:
+    with pytest.raises(PolarFileError) as caught:
         load_polar(binary)
     assert caught.value.reason_key == "polar_unreadable"
 
 
 def test_malformed_polar_names_line(tmp_path):
     path = write(tmp_path, "# c\ntwa_deg/tws_kn, 4, 6\n45,1,2\n60,1,x\n180,2,3\n")
-    with pytest.raises(ParameterError, match="line 4"):
+    with pytest.raises(PolarFileError) as caught:
         load_polar(path)
+    assert caught.value.fields["line"] == 4
+    with pytest.raises(ParameterError, match="line 4"):
+        apply_overrides(default_scene(), {"animation.motion": "polar", "animation.polar": str(path)})
 
 
 def test_new_message_keys_have_both_languages():
