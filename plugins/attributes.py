@@ -41,3 +41,4 @@ SCALAR_ATTRIBUTES = ("ka", "kd", "ks", "phong_exponent", "kr", "kt", "ior", "fre
                      "attenuation")
 VECTOR_ATTRIBUTES = ("color", "normal")
 ATTRIBUTES = SCALAR_ATTRIBUTES + VECTOR_ATTRIBUTES
+

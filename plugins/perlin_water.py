@@ -106,7 +106,7 @@ import drjit as dr
 import mitsuba as mi
 import numpy as np
 from oceanboat.plugins import noise_kernel, rough_water
-from oceanboat.plugins.attributes import ATTRIBUTES
+from oceanboat.plugins.attribute_bsdf import AttributeBSDF
 
 from oceanboat.noise import octave_lattices
 from oceanboat.water import FADE_END, FADE_START, MIN_COS, UNIT_SLOPE_VARIANCE, octave_drift
@@ -118,7 +118,7 @@ _SCALAR_PARAMETERS = ("amplitude", "wind_angle", "stretch_along", "stretch_acros
                       "footprint_per_metre", "camera_x", "camera_y", "camera_z", "int_ior")
 
 
-class PerlinWater(mi.BSDF):
+class PerlinWater(AttributeBSDF):
     """See the module docstring."""
 
     def __init__(self, props):
@@ -303,16 +303,7 @@ class PerlinWater(mi.BSDF):
         wo_p = frame.to_local(si.to_world(wo))
         return rough_water.eval_pdf(self, ctx, wo, wi_p, wo_p, distr, active)
 
-    def eval(self, ctx, si, wo, active=True):
-        return self.eval_pdf(ctx, si, wo, active)[0]
-
-    def pdf(self, ctx, si, wo, active=True):
-        return self.eval_pdf(ctx, si, wo, active)[1]
-
     # -- Whitted attributes ----------------------------------------------
-
-    def has_attribute(self, name, active=True):
-        return mi.Bool(name in ATTRIBUTES)
 
     def eval_attribute_1(self, name, si, active=True):
         if name == "ior":
@@ -337,8 +328,6 @@ class PerlinWater(mi.BSDF):
             return mi.Color3f(var_u, 0.0, var_c)
         raise ValueError(f"perlin_water has no 3-vector attribute {name!r}")
 
-    def eval_attribute(self, name, si, active=True):
-        return self.eval_attribute_3(name, si, active)
 
     def to_string(self):
         return (f"PerlinWater[noise={self.noise}, octaves={self.octaves}, "

@@ -49,7 +49,7 @@ import mitsuba as mi
 
 from oceanboat.errors import ParameterError
 
-from .attributes import ATTRIBUTES
+from .attribute_bsdf import AttributeBSDF
 
 #: Slack on r + t ≤ 1 for values written with a few decimals.
 ENERGY_TOLERANCE = 1e-6
@@ -67,11 +67,8 @@ def _constant(props, name: str, default: float):
     return None
 
 
-class SailCloth(mi.BSDF):
+class SailCloth(AttributeBSDF):
     """The ``sailcloth`` BSDF (see the module docstring)."""
-
-    #: Marks oceanboat BSDFs for the integrator (attribute interface present).
-    oceanboat_attributes = True
 
     def __init__(self, props):
         super().__init__(props)
@@ -159,12 +156,6 @@ class SailCloth(mi.BSDF):
         pdf = dr.select(same, p_r, 1.0 - p_r) * dr.inv_pi * cos_o
         return dr.select(valid, value, 0.0), dr.select(valid, pdf, 0.0)
 
-    def eval(self, ctx, si, wo, active=True):
-        return self._eval_pdf(ctx, si, wo, active)[0]
-
-    def pdf(self, ctx, si, wo, active=True):
-        return self._eval_pdf(ctx, si, wo, active)[1]
-
     def eval_pdf(self, ctx, si, wo, active=True):
         return self._eval_pdf(ctx, si, wo, active)
 
@@ -172,9 +163,6 @@ class SailCloth(mi.BSDF):
         return self.m_reflectance.eval(si, active)
 
     # -- attributes for the Whitted integrator ------------------------------
-
-    def has_attribute(self, name, active=True):
-        return mi.Bool(name in ATTRIBUTES)
 
     def eval_attribute_1(self, name, si, active=True):
         if name in ("ka", "kd", "ior"):
@@ -186,16 +174,9 @@ class SailCloth(mi.BSDF):
         return mi.Float(0.0)
 
     def eval_attribute_3(self, name, si, active=True):
-        if name == "color":
-            return mi.Color3f(self.m_reflectance.eval(si, active))
-        if name == "normal":
-            n = si.sh_frame.n
-            return mi.Color3f(dr.select(dr.dot(n, si.n) < 0, -n, n))
-        value = self.eval_attribute_1(name, si, active)
-        return mi.Color3f(value, value, value)
+        return self.surface_attribute_3(name, si, active, lambda: self.m_reflectance.eval(si, active),
+                                        lambda: si.sh_frame.n)
 
-    def eval_attribute(self, name, si, active=True):
-        return self.eval_attribute_3(name, si, active)
 
 
 def register() -> None:

@@ -112,7 +112,7 @@ import drjit as dr
 import mitsuba as mi
 import numpy as np
 from oceanboat.plugins import rough_water
-from oceanboat.plugins.attributes import ATTRIBUTES
+from oceanboat.plugins.attribute_bsdf import AttributeBSDF
 
 from oceanboat import jit_buffers
 
@@ -138,10 +138,8 @@ def _scalar_names(cascades: int) -> list[str]:
     return list(_GLOBAL) + [f"{p}_{c}" for c in range(cascades) for p in _PER_CASCADE]
 
 
-class SpectralWater(mi.BSDF):
+class SpectralWater(AttributeBSDF):
     """See the module docstring."""
-
-    oceanboat_attributes = True
 
     def __init__(self, props):
         mi.BSDF.__init__(self, props)
@@ -349,16 +347,7 @@ class SpectralWater(mi.BSDF):
         bs, weight = self._sample(ctx, si, perturbed, sample1, sample2, active)
         return value, pdf, bs, weight
 
-    def eval(self, ctx, si, wo, active=True):
-        return self.eval_pdf(ctx, si, wo, active)[0]
-
-    def pdf(self, ctx, si, wo, active=True):
-        return self.eval_pdf(ctx, si, wo, active)[1]
-
     # -- Whitted attributes ----------------------------------------------
-
-    def has_attribute(self, name, active=True):
-        return mi.Bool(name in ATTRIBUTES)
 
     def eval_attribute_1(self, name, si, active=True):
         if name == "ior":
@@ -390,8 +379,6 @@ class SpectralWater(mi.BSDF):
             return mi.Color3f(un_u, 0.0, un_c)
         raise ValueError(f"spectral_water has no 3-vector attribute {name!r}")
 
-    def eval_attribute(self, name, si, active=True):
-        return self.eval_attribute_3(name, si, active)
 
     def to_string(self):
         return (f"SpectralWater[cascades={self.cascades}, roughness={self.roughness}, "

@@ -141,7 +141,7 @@ def _fetch_attributes(bsdf, si, wos, active):
     reflectance, opaque.
     """
     glints = [mi.Color3f(0.0) for _ in wos]
-    if getattr(bsdf, "oceanboat_attributes", False) or type(bsdf) is not mi.BSDF:
+    if getattr(bsdf, "oceanboat_attributes", False):  # plugins.attributes.AttributeBSDF
         scalars = [mi.Float(bsdf.eval_attribute_1(name, si, active)) for name in SCALAR_ATTRIBUTES]
         color = mi.Color3f(bsdf.eval_attribute_3("color", si, active))
         normal = mi.Vector3f(bsdf.eval_attribute_3("normal", si, active))
@@ -159,21 +159,21 @@ def _fetch_attributes(bsdf, si, wos, active):
 
 def _fetch_slope_variance(bsdf, si, active):
     """The unresolved slope variance (σu², 0, σc²) a BSDF hands to its roughness (0 for others)."""
-    if getattr(bsdf, "oceanboat_attributes", False) or type(bsdf) is not mi.BSDF:
+    if getattr(bsdf, "oceanboat_attributes", False):  # plugins.attributes.AttributeBSDF
         return mi.Vector3f(bsdf.eval_attribute_3("slope_variance", si, active))
     return mi.Vector3f(0.0)
 
 
 def _fetch_foam(bsdf, si, active):
     """The whitecap cover 0–1 of the spectral sea at ``si`` (0 for every other BSDF)."""
-    if getattr(bsdf, "oceanboat_attributes", False) or type(bsdf) is not mi.BSDF:
+    if getattr(bsdf, "oceanboat_attributes", False):  # plugins.attributes.AttributeBSDF
         return mi.Float(bsdf.eval_attribute_1("foam", si, active))
     return mi.Float(0.0)
 
 
 def _fetch_kt(bsdf, si, active):
     """The shadow transparency and the absorption (1/m) of one BSDF (0, 0 for stock BSDFs)."""
-    if getattr(bsdf, "oceanboat_attributes", False) or type(bsdf) is not mi.BSDF:
+    if getattr(bsdf, "oceanboat_attributes", False):  # plugins.attributes.AttributeBSDF
         return (mi.Float(bsdf.eval_attribute_1("kt", si, active)),
                 mi.Float(bsdf.eval_attribute_1("attenuation", si, active)))
     return mi.Float(0.0), mi.Float(0.0)

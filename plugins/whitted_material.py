@@ -99,7 +99,7 @@ import mitsuba as mi
 
 from oceanboat.errors import ParameterError
 
-from .attributes import ATTRIBUTES
+from .attribute_bsdf import AttributeBSDF
 
 #: Allowed ranges of the scalar parameters (inclusive); the scene model checks the same.
 RANGES = {"ka": (0.0, 1.0), "kd": (0.0, 1.0), "ks": (0.0, 1.0), "phong_exponent": (0.0, 10000.0),
@@ -115,11 +115,8 @@ def _reflect_local(w):
     return mi.Vector3f(-w.x, -w.y, w.z)
 
 
-class WhittedMaterial(mi.BSDF):
+class WhittedMaterial(AttributeBSDF):
     """The ``whitted_material`` BSDF (see the module docstring)."""
-
-    #: Marks oceanboat BSDFs for the integrator (attribute interface present).
-    oceanboat_attributes = True
 
     def __init__(self, props):
         super().__init__(props)
@@ -333,14 +330,6 @@ class WhittedMaterial(mi.BSDF):
         p_d, p_s, _, _, _, _, _, _ = self._probabilities(ctx, wi.z)
         return self._smooth_eval_pdf(si, wi, wo, p_d, p_s, valid, ctx)
 
-    def eval(self, ctx, si, wo, active=True):
-        value, _ = self._eval_pdf(ctx, si, wo, active)
-        return value
-
-    def pdf(self, ctx, si, wo, active=True):
-        _, pdf = self._eval_pdf(ctx, si, wo, active)
-        return pdf
-
     def eval_pdf(self, ctx, si, wo, active=True):
         return self._eval_pdf(ctx, si, wo, active)
 
@@ -348,9 +337,6 @@ class WhittedMaterial(mi.BSDF):
         return self.m_color.eval(si, active) * self.m_kd
 
     # -- attributes for the Whitted integrator ------------------------------
-
-    def has_attribute(self, name, active=True):
-        return mi.Bool(name in ATTRIBUTES)
 
     def eval_attribute_1(self, name, si, active=True):
         if name == "phong_exponent":
@@ -368,19 +354,11 @@ class WhittedMaterial(mi.BSDF):
         return mi.Float(0.0)
 
     def eval_attribute_3(self, name, si, active=True):
-        if name == "color":
-            return mi.Color3f(self.m_color.eval(si, active))
-        if name == "normal":
-            if self.m_bump is not None:
-                n = self._bump_frame(si, active).n
-            else:
-                n = si.sh_frame.n
-            return mi.Color3f(dr.select(dr.dot(n, si.n) < 0, -n, n))
-        value = self.eval_attribute_1(name, si, active)
-        return mi.Color3f(value, value, value)
+        def normal():
+            return self._bump_frame(si, active).n if self.m_bump is not None else si.sh_frame.n
 
-    def eval_attribute(self, name, si, active=True):
-        return self.eval_attribute_3(name, si, active)
+        return self.surface_attribute_3(name, si, active, lambda: self.m_color.eval(si, active), normal)
+
 
 
 def register() -> None:
