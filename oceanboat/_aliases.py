@@ -19,10 +19,9 @@ each package hands out its main module's names (:func:`forward`).
 from __future__ import annotations
 
 import importlib
-import importlib.abc
 import importlib.machinery
+import os
 import sys
-from pathlib import Path
 
 #: Old module path → new module path.
 ALIASES: dict[str, str] = {
@@ -78,8 +77,9 @@ ALIASES: dict[str, str] = {
 }
 
 
-class _AliasLoader(importlib.abc.Loader):
-    """Hands out the new module itself: nothing is executed twice."""
+class _AliasLoader:
+    """Hands out the new module itself: nothing is executed twice. (Not an ``importlib.abc``
+    class: importing ``importlib.abc`` would cost ``oceanboat --help`` a tenth of its time.)"""
 
     def __init__(self, target: str):
         self.target = target
@@ -91,7 +91,7 @@ class _AliasLoader(importlib.abc.Loader):
         pass
 
 
-class AliasFinder(importlib.abc.MetaPathFinder):
+class AliasFinder:
     """Finds the old names of :data:`ALIASES`, and nothing else."""
 
     @classmethod
@@ -118,10 +118,11 @@ def forward(package: str, module: str):
     imports no more than it. A name that is a submodule of the package stays
     the submodule.
     """
-    folder = Path(sys.modules[package].__file__).parent
+    folder = os.path.dirname(sys.modules[package].__file__)
 
     def __getattr__(name: str):
-        if (folder / f"{name}.py").is_file() or (folder / name / "__init__.py").is_file():
+        here = os.path.join(folder, name)
+        if os.path.isfile(f"{here}.py") or os.path.isfile(os.path.join(here, "__init__.py")):
             return importlib.import_module(f"{package}.{name}")
         if name.startswith("__"):
             raise AttributeError(f"module {package!r} has no attribute {name!r}")
