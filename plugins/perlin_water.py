@@ -96,6 +96,17 @@ normal.
 
 References: C. Cox and W. Munk (1954), J. Opt. Soc. Am. 44, 838–850;
 K. Perlin (2002), "Improving Noise", SIGGRAPH; H. Elias (1998), "Perlin Noise".
+
+.. tabs::
+
+    .. code-tab:: python
+
+        'type': 'perlin_water',
+        'color': {'type': 'rgb', 'value': [0.02, 0.08, 0.12]},
+        'noise': 'value', 'octaves': 6, 'persistence': 0.5, 'frequency': 0.25,
+        'amplitude': 0.05, 'wind_angle': 0.0, 'time': 0.0
+
+(:func:`oceanboat.water.water_bsdf_dict` writes the whole dict from a scene's values.)
 """
 
 from __future__ import annotations

@@ -38,16 +38,14 @@ straight-through transparency and shadow), ka = 1, no specular lobe.
         'reflectance': {'type': 'rgb', 'value': [0.70, 0.69, 0.65]},
         'transmittance': {'type': 'rgb', 'value': [0.17, 0.17, 0.16]},
 
-Out-of-range constants raise :class:`oceanboat.errors.ParameterError` naming
-``sailcloth.<name>`` (``mi.load_dict`` re-raises it as a ``RuntimeError``).
+Out-of-range constants raise ``ValueError`` naming ``sailcloth.<name>``, as every
+oceanboat plugin does (``mi.load_dict`` re-raises it as a ``RuntimeError``).
 """
 
 from __future__ import annotations
 
 import drjit as dr
 import mitsuba as mi
-
-from oceanboat.errors import ParameterError
 
 from .attribute_bsdf import AttributeBSDF
 
@@ -78,12 +76,11 @@ class SailCloth(AttributeBSDF):
                               ("transmittance", self.m_transmittance)):
             low, high = self._range(texture)
             if low is not None and not (0.0 <= low and high <= 1.0):
-                raise ParameterError(f"sailcloth.{name}", high if high > 1.0 else low,
-                                     "number_range", low=0, high=1)
+                raise ValueError(f"sailcloth.{name} = {high if high > 1.0 else low}: allowed 0 to 1")
         r_hi, t_hi = self._range(self.m_reflectance)[1], self._range(self.m_transmittance)[1]
         if r_hi is not None and t_hi is not None and r_hi + t_hi > 1.0 + ENERGY_TOLERANCE:
-            raise ParameterError("sailcloth.reflectance", r_hi, "energy_sum",
-                                 total=round(r_hi + t_hi, 6))
+            raise ValueError(f"sailcloth.reflectance = {r_hi}: reflectance + transmittance = "
+                             f"{round(r_hi + t_hi, 6)}, allowed up to 1")
         sides = mi.BSDFFlags.FrontSide | mi.BSDFFlags.BackSide
         self.m_components = [mi.BSDFFlags.DiffuseReflection | sides,
                              mi.BSDFFlags.DiffuseTransmission | sides]

@@ -69,7 +69,7 @@ The model of Whitted (1980) and of the original program, made a proper BSDF:
   reflection kt is added to the reflection). Transmitted radiance is scaled by
   η_ti² in radiance mode, as stock ``dielectric`` does.
 
-Energy: kd + ks + kr + kt ≤ 1 is required (a ``ParameterError`` names the
+Energy: kd + ks + kr + kt ≤ 1 is required (a ``ValueError`` names the
 parameter otherwise), so the albedo never exceeds 1. Lobes are sampled with
 probabilities proportional to their weights.
 
@@ -78,10 +78,10 @@ for the ``whitted`` integrator (``normal`` is the bumped world-space shading
 normal, on the side of the geometric normal; with ``fresnel`` true, ``kt``
 reports 1 − kd − ks, the surface's shadow transparency).
 
-Out-of-range values raise :class:`oceanboat.errors.ParameterError` naming
-``whitted_material.<name>``; ``mi.load_dict`` re-raises it as a
+Out-of-range values raise ``ValueError`` naming ``whitted_material.<name>``, as
+every oceanboat plugin does; ``mi.load_dict`` re-raises it as a
 ``RuntimeError`` with that text, so scene code validates first
-(:func:`oceanboat.materials.check_material`).
+(:func:`oceanboat.materials.check_material`, which names the scene key).
 
 .. tabs::
 
@@ -96,8 +96,6 @@ from __future__ import annotations
 
 import drjit as dr
 import mitsuba as mi
-
-from oceanboat.errors import ParameterError
 
 from .attribute_bsdf import AttributeBSDF
 
@@ -125,17 +123,16 @@ class WhittedMaterial(AttributeBSDF):
             value = float(props.get(name, default))
             low, high = RANGES[name]
             if not (low <= value <= high):  # also rejects NaN
-                raise ParameterError(f"whitted_material.{name}", value, "number_range",
-                                     low=low, high=high)
+                raise ValueError(f"whitted_material.{name} = {value}: allowed {low} to {high}")
             values[name] = value
         self.m_fresnel_mode = bool(props.get("fresnel", False))
         total = values["kd"] + values["ks"] + values["kr"] + values["kt"]
         if not self.m_fresnel_mode and total > 1.0 + ENERGY_TOLERANCE:
-            raise ParameterError("whitted_material.kd", values["kd"], "energy_sum",
-                                 total=round(total, 6))
+            raise ValueError(f"whitted_material.kd = {values['kd']}: kd + ks + kr + kt = "
+                             f"{round(total, 6)}, allowed up to 1")
         if self.m_fresnel_mode and values["kd"] + values["ks"] > 1.0 + ENERGY_TOLERANCE:
-            raise ParameterError("whitted_material.kd", values["kd"], "energy_sum",
-                                 total=round(values["kd"] + values["ks"], 6))
+            raise ValueError(f"whitted_material.kd = {values['kd']}: kd + ks = "
+                             f"{round(values['kd'] + values['ks'], 6)}, allowed up to 1")
         self.m_ka = mi.Float(values["ka"])
         self.m_kd = mi.Float(values["kd"])
         self.m_ks = mi.Float(values["ks"])
