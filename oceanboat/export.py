@@ -13,7 +13,9 @@
   (positions, normals, uv), and ``meshes/water_ring_K.ply``, ``water_far.ply``;
 * ``textures/water_normal_K.exr``: the water's normals, baked (or
   ``water_height_K.exr``, its height, with ``water_map="bumpmap"``);
-* copies of the hull and sail textures, if any.
+* copies of the hull and sail textures, if any; an imported glTF boat's texture
+  maps (``boat.model = "mesh"``) as PNGs, ``textures/boat_meshK.png`` (colour,
+  sRGB) and ``boat_meshK_roughness.png``, ``boat_meshK_metallic.png`` (raw).
 
 **Water.** oceanboat's ``perlin_water`` evaluates its noise in the kernel at
 the world position, over an unbounded sea, and fades out octaves finer than
@@ -246,13 +248,17 @@ def _matrix(parent, name: str, transform) -> None:
 
 #: XML tags of the plugin types in BSDF dicts that are not BSDFs (rgb is written apart).
 _XML_TAGS = {"bitmap": "texture"}
+#: Keys of colour textures: their files are named by the shape alone (``textures/boat_hull.png``).
+_COLOR_KEYS = ("reflectance", "base_color", "color")
 
 
 def _bsdf_xml(parent, value: dict, out: Path, file_stem: str, name: str | None = None) -> None:
     """Write a BSDF dict (nested BSDFs, textures, numbers, strings, transforms) as XML.
 
     A texture's ``filename`` is copied to ``textures/{file_stem}.suffix``, an
-    in-memory ``bitmap`` written to ``textures/{file_stem}.png``; XML paths are relative.
+    in-memory ``bitmap`` written to ``textures/{file_stem}.png`` (a texture under
+    another key than a colour's, e.g. an imported boat's ``roughness`` map, to
+    ``textures/{file_stem}_{key}.png``); XML paths are relative.
     """
     import mitsuba as mi
 
@@ -265,7 +271,8 @@ def _bsdf_xml(parent, value: dict, out: Path, file_stem: str, name: str | None =
         if key == "type":
             continue
         if isinstance(item, dict):
-            _bsdf_xml(element, item, out, file_stem, None if key.startswith("bsdf") else key)
+            stem = file_stem if key.startswith("bsdf") or key in _COLOR_KEYS else f"{file_stem}_{key}"
+            _bsdf_xml(element, item, out, stem, None if key.startswith("bsdf") else key)
         elif key == "filename":
             _el(element, "string", name=key, value=_copy_texture(item, out, file_stem))
         elif isinstance(item, mi.Bitmap):

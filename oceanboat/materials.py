@@ -44,6 +44,7 @@ bitmap, so every BMP Pillow can read works.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from pathlib import Path
 from typing import Any
@@ -413,17 +414,46 @@ def pbr_to_phong(metallic: float, roughness: float) -> Material:
                     kr=round(kr, 6), kt=0.0)
 
 
+@functools.lru_cache(maxsize=32)
+def _map_bitmap(maps: Any, name: str):
+    """The ``mi.Bitmap`` of one map of a :class:`~oceanboat.mesh_boat.MeshTextures` (hashed by its
+    pixels), made once: every frame's BSDF dicts then hold the same bitmap."""
+    import mitsuba as mi
+    import numpy as np
+
+    return mi.Bitmap(np.array(getattr(maps, name), dtype=np.uint8, order="C"))
+
+
+def _map_dict(maps: Any, name: str) -> dict:
+    """A stock ``bitmap`` texture of a map (row 0 the top, glTF's v = 0): the colour sRGB, the others raw."""
+    result = {"type": "bitmap", "bitmap": _map_bitmap(maps, name)}
+    return result if name == "base_color" else {**result, "raw": True}
+
+
 def mesh_bsdf_dict(part: Any, *, physical: bool) -> dict:
-    """The BSDF dict of one imported part (its ``base_color``, ``metallic``, ``roughness``).
+    """The BSDF dict of one imported part (its ``base_color``, ``metallic``, ``roughness``, ``textures``).
 
     ``physical`` (``render.integrator = "path"``, and ``oceanboat export``):
     Mitsuba's stock ``principled`` with the glTF factors, two-sided (an
     imported mesh's winding is not trusted); else ``whitted_material`` with
-    :func:`pbr_to_phong`.
+    :func:`pbr_to_phong`. A part's texture maps
+    (:class:`oceanboat.mesh_boat.MeshTextures`, factors baked in) become
+    ``bitmap`` textures: the colour map (8-bit sRGB, made linear by the
+    ``bitmap``) for ``principled``'s ``base_color`` and ``whitted_material``'s
+    ``color``, the roughness and metallic maps (raw) for ``principled``; the Phong
+    fit takes their means. With a texture, a Mitsuba variant must be set.
     """
+    maps = getattr(part, "textures", None)
+    base = None if maps is None or maps.base_color is None else _map_dict(maps, "base_color")
     if physical:
-        return {"type": "twosided", "bsdf": {
-            "type": "principled", "base_color": _rgb(part.base_color),
-            "metallic": float(part.metallic), "roughness": float(part.roughness)}}
-    return material_bsdf_dict(pbr_to_phong(part.metallic, part.roughness), color=part.base_color,
-                              prefix="boat.mesh")
+        principled = {"type": "principled", "base_color": base or _rgb(part.base_color),
+                      "metallic": float(part.metallic), "roughness": float(part.roughness)}
+        for name in ("metallic", "roughness"):
+            if maps is not None and getattr(maps, name) is not None:
+                principled[name] = _map_dict(maps, name)
+        return {"type": "twosided", "bsdf": principled}
+    result = material_bsdf_dict(pbr_to_phong(part.metallic, part.roughness), color=part.base_color,
+                                prefix="boat.mesh")
+    if base is not None:
+        result["color"] = base
+    return result

@@ -3,7 +3,9 @@
 Run ``python scenes/make_motor_vessel.py`` (it writes next to itself). No downloaded
 asset: a lofted, watertight hull, a deckhouse, a wheelhouse with windows, a mast and a
 funnel, each a closed body, in glTF's axes (+Y up, +Z forward: the bow, +X port) and
-metres; PBR materials with baseColorFactor, metallicFactor and roughnessFactor.
+metres; PBR materials with baseColorFactor, metallicFactor and roughnessFactor. The
+hull's paint is a baseColorTexture (:func:`hull_paint`: navy topsides, a white sheer
+stripe and boot-top, a red bottom) on UVs projected from the side.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ LENGTH, BEAM, DEPTH = 12.0, 3.8, 2.0  # m: overall, at the sheer, keel to sheer 
 SHEER_RISE = 0.5  # m: the sheer's rise at the bow
 #: glTF materials (linear RGB base colour, metallic, roughness).
 MATERIALS = {
-    "hull": ((0.02, 0.05, 0.16), 0.0, 0.25),     # navy gelcoat
+    "hull": ((1.0, 1.0, 1.0), 0.0, 0.25),        # painted: the colours are hull_paint's
     "house": ((0.80, 0.80, 0.78), 0.0, 0.35),    # white superstructure
     "windows": ((0.01, 0.012, 0.015), 0.0, 0.05),  # dark glass
     "funnel": ((0.55, 0.05, 0.03), 0.0, 0.4),    # red
@@ -50,6 +52,30 @@ def hull_rings(stations: int = 40, points: int = 9) -> np.ndarray:
     return np.asarray(rings)
 
 
+#: The hull's paint by height above the keel [m]: (from, to, sRGB); navy gelcoat elsewhere.
+PAINT = ((0.0, 0.72, (150, 30, 25)),     # red antifouling, below the waterline at 15 t
+         (0.72, 0.84, (235, 235, 230)),  # white boot-top
+         (1.50, 1.62, (235, 235, 230)))  # white sheer stripe
+NAVY = (39, 63, 111)                     # sRGB of linear (0.02, 0.05, 0.16)
+#: Rows of the paint texture (its top row at the sheer's highest point).
+PAINT_ROWS = 64
+
+
+def hull_paint() -> np.ndarray:
+    """The hull's baseColorTexture: (PAINT_ROWS, 2, 3) uint8 sRGB, row 0 at the top."""
+    top = DEPTH + SHEER_RISE
+    y = top * (1.0 - (np.arange(PAINT_ROWS) + 0.5) / PAINT_ROWS)
+    image = np.tile(np.array(NAVY, np.uint8), (PAINT_ROWS, 2, 1))
+    for low, high, color in PAINT:
+        image[(y >= low) & (y < high)] = color
+    return image
+
+
+def paint_uv(vertices: np.ndarray) -> np.ndarray:
+    """UVs projected from the side, in trimesh's convention (v up): u along the length, v up."""
+    return np.stack([vertices[:, 2] / LENGTH + 0.5, vertices[:, 1] / (DEPTH + SHEER_RISE)], 1)
+
+
 def box(lo, hi) -> trimesh.Trimesh:
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     return trimesh.creation.box(extents=hi - lo, transform=trimesh.transformations.translation_matrix(
@@ -77,10 +103,16 @@ def parts() -> dict[str, trimesh.Trimesh]:
 
 def build(path: Path) -> Path:
     scene = trimesh.Scene()
+    from PIL import Image
+
     for name, mesh in parts().items():
         color, metallic, roughness = MATERIALS[name]
-        mesh.visual = trimesh.visual.TextureVisuals(material=trimesh.visual.material.PBRMaterial(
-            name=name, baseColorFactor=[*color, 1.0], metallicFactor=metallic, roughnessFactor=roughness))
+        paint = Image.fromarray(hull_paint()) if name == "hull" else None
+        mesh.visual = trimesh.visual.TextureVisuals(
+            uv=paint_uv(mesh.vertices) if name == "hull" else None,
+            material=trimesh.visual.material.PBRMaterial(
+                name=name, baseColorFactor=[*color, 1.0], metallicFactor=metallic,
+                roughnessFactor=roughness, baseColorTexture=paint))
         scene.add_geometry(mesh, geom_name=name, node_name=name)
     path.write_bytes(scene.export(file_type="glb"))
     return path
