@@ -261,7 +261,9 @@ class PixelLabels:
 
 
 def pixel_centre_pass(renderer, amodal_region=None) -> PixelLabels:
-    """One unfiltered ray per pixel centre of ``renderer``'s loaded scene (a :class:`~oceanboat.rendering.Renderer`).
+    """One unfiltered ray per pixel centre of ``renderer``'s loaded scene.
+
+    ``renderer`` is a :class:`~oceanboat.rendering.renderer.Renderer`.
 
     Shapes are told apart by ``si.shape`` against the scene's shapes: ids
     ``boat…`` are the boat, ``water`` the sea, anything else (the sun) and a
