@@ -47,6 +47,12 @@ Whitted ray tracer (:monosp:`whitted`)
    - |bool|
    - Hide directly visible emitters (sky and sun disc) from camera rays.
      (Default: false)
+ * - deep_water
+   - |bool|
+   - Read the environment for a child refracted down into the sea (the shape
+     ``water``) whose line misses every boat's bounding box, instead of
+     tracing it: it could only escape (a quarter of the rays on the spectral
+     sea). False traces every refracted child, for tests. (Default: true)
  * - extinction
    - |float|
    - Aerial perspective: Koschmieder extinction coefficient β = 3.912 / V
@@ -221,6 +227,16 @@ def _primary_aovs(si, nf, first, boat_shapes, depth, n, boat, slope, foam):
             dr.select(first, dr.dispatch(bsdf, _fetch_foam, si, first), foam))
 
 
+def _boat_boxes(scene):
+    """One world bounding box per boat (its parts' union; ``boat_hull``, ``boat_sails`` → ``boat``)."""
+    boxes = {}
+    for shape in scene.shapes():
+        if shape.id().startswith("boat"):
+            box = boxes.setdefault(shape.id().split("_")[0], mi.ScalarBoundingBox3f())
+            box.expand(shape.bbox())
+    return [mi.BoundingBox3f(mi.Point3f(*box.min), mi.Point3f(*box.max)) for box in boxes.values()]
+
+
 def _max3(c):
     return dr.maximum(dr.maximum(c.x, c.y), c.z)
 
@@ -240,6 +256,7 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         self.consistent = bool(props.get("consistent", False))
         self.aovs = bool(props.get("aovs", False))
         self.count_rays = bool(props.get("count_rays", False))
+        self.deep_water = bool(props.get("deep_water", True))
         self.hide_emitters = bool(props.get("hide_emitters", False))
         # Koschmieder extinction 3.912 / V [m⁻¹] of the air; 0: no aerial perspective.
         self.extinction = float(props.get("extinction", 0.0))
@@ -339,7 +356,32 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             local += dr.select(lit, s * w_light * f, 0.0)
         return local, rays
 
-    def _shade(self, scene, lights, si, ray, beta, depth, shade, samples):
+    def _into_the_deep(self, env, seas, boxes, si, d_t, live_t):
+        """The refracted children that go down into the sea and can meet nothing there.
+
+        Under the sea surface there is only the deep water (the environment's lower
+        hemisphere) and the boats' hulls: a child refracted down at a point of the sea
+        whose line misses every boat's bounding box would only escape, so its radiance is
+        read from the environment here instead of traced (a quarter of the rays on the
+        spectral sea). ``seas``: the sea shapes; ``boxes``: the boats' bounding boxes.
+        Returns (that radiance, 0 elsewhere; the children still to trace).
+        """
+        if env is None or not seas or not self.deep_water:
+            return mi.Color3f(0.0), live_t
+        at_sea = mi.Bool(False)
+        for sea in seas:
+            at_sea |= si.shape == sea
+        down = live_t & at_sea & (d_t.y < 0.0)
+        ray = mi.Ray3f(si.p, d_t)
+        for box in boxes:
+            hit, _, far = box.ray_intersect(ray)
+            down &= ~(hit & (far > 0.0))
+        escaped = mi.SurfaceInteraction3f(si)
+        escaped.wi = -d_t  # the environment reads the direction as of a ray that met nothing
+        radiance = env.eval(escaped, down)
+        return dr.select(down, radiance, 0.0), live_t & ~down
+
+    def _shade(self, scene, lights, env, seas, boxes, si, ray, beta, depth, shade, samples):
         """Local shading and the two children of the hits ``shade``.
 
         Returns (local radiance, shadow rays traced, facing normal, reflected ray,
@@ -392,6 +434,8 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             side_v = dr.dot(v, si.n)
             live_r &= dr.dot(d_r, si.n) * side_v > 0
             live_t &= dr.dot(d_t, si.n) * side_v < 0
+        deep_water, live_t = self._into_the_deep(env, seas, boxes, si, d_t, live_t)
+        local += w_t * deep_water
         # The glint's mirror child must not see the sun again (light sampling found it).
         hide_r = shade & (glint > 0.5)
         # Beer–Lambert: a refracted ray that enters the object (against its geometric
@@ -495,6 +539,10 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         env = scene.environment()
         lights = [e for e in scene.emitters() if env is None or e is not env]
         boat_shapes = [mi.ShapePtr(s) for s in scene.shapes() if s.id().startswith("boat")]
+        # For _into_the_deep. (Not in a tuple with ``env``: a container read inside the loop
+        # joins its state, and the environment's map with it.)
+        seas = [mi.ShapePtr(s) for s in scene.shapes() if s.id() == "water"]
+        boat_boxes = _boat_boxes(scene)
         want_aovs = self.aovs
         max_depth = self.max_depth
 
@@ -527,7 +575,7 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             samples = [sampler.next_2d(shade) for _ in lights]
             (local, n_rays, nf, *children) = dr.if_stmt(
                 (si, ray, beta, depth, shade, samples), shade,
-                lambda *args: self._shade(scene, lights, *args),
+                lambda *args: self._shade(scene, lights, env, seas, boat_boxes, *args),
                 lambda *args: self._no_shade(*args),
                 label="whitted_shade")
             result += beta * local

@@ -498,3 +498,29 @@ def test_bumped_perlin_water_matches_path_and_shows_in_the_normal_aov(mi):
     normal = whitted[..., 4:7]  # the pixel average of 64 unit normals
     assert np.all(np.linalg.norm(normal, axis=2) <= 1.0 + 1e-4)
     assert normal[..., 1].min() > 0.1 and normal[..., 0].std() > 0.02  # tilted, not flat
+
+
+def test_deep_water_reads_the_environment_for_refractions_that_can_only_escape(mi):
+    # A child refracted down into the sea that misses every boat's bounding box is read
+    # from the environment instead of traced (``deep_water``): the same picture, with the
+    # hull below the waterline still seen through the water, and fewer rays.
+    from oceanboat import mitsuba_scene as ms
+    from oceanboat.rendering import Renderer
+    from oceanboat.scene import apply_overrides, default_scene
+
+    scene = apply_overrides(default_scene(), {
+        "render.width": 48, "render.height": 32, "render.spp": 64,
+        "camera.position": [-1.0, 1.5, 8.0], "camera.target": [0.0, -0.5, 0.0]})
+    renderer = Renderer(scene)
+    props = ms.integrator_dict(scene, renderer._light)
+    images, rays = {}, {}
+    for deep in (True, False):
+        integrator = mi.load_dict({**props, "deep_water": deep, "count_rays": True})
+        image = np.asarray(mi.render(renderer.mi_scene, integrator=integrator, seed=3))
+        images[deep], rays[deep] = image[..., :3], float(image[..., -1].mean())
+    assert rays[True] < 0.95 * rays[False]  # measured 4.28 against 4.75
+    fast, traced = images[True], images[False]
+    lower = slice(fast.shape[0] // 2, None)  # the sea and the hull's underwater part
+    assert fast[lower].mean() == pytest.approx(traced[lower].mean(), rel=0.03)
+    blocks = [b.mean(axis=(0, 1)) for b in (fast[lower], traced[lower])]
+    np.testing.assert_allclose(blocks[0], blocks[1], rtol=0.05)
