@@ -228,13 +228,27 @@ def _primary_aovs(si, nf, first, boat_shapes, depth, n, boat, slope, foam):
 
 
 def _boat_boxes(scene):
-    """One world bounding box per boat (its parts' union; ``boat_hull``, ``boat_sails`` → ``boat``)."""
+    """One world bounding box per boat (its parts' union; ``boat_hull``, ``boat_sails`` → ``boat``).
+
+    Opaque: the render kernel takes the corners as inputs, so a boat that moves between
+    frames does not change the kernel (as literals they did: a recompile per frame).
+    None when a boat is an instance (a fleet's): Mitsuba 3.9 keeps an instance's box of
+    the transform it was loaded with after its ``to_world`` is updated in place (measured
+    on a dataset's fleet boat, 1.7 m off), so it cannot bound the boat.
+    """
     boxes = {}
     for shape in scene.shapes():
         if shape.id().startswith("boat"):
+            if shape.class_name() == "Instance":
+                return None
             box = boxes.setdefault(shape.id().split("_")[0], mi.ScalarBoundingBox3f())
             box.expand(shape.bbox())
-    return [mi.BoundingBox3f(mi.Point3f(*box.min), mi.Point3f(*box.max)) for box in boxes.values()]
+    result = []
+    for box in boxes.values():
+        low, high = mi.Point3f(*box.min), mi.Point3f(*box.max)
+        dr.make_opaque(low, high)
+        result.append(mi.BoundingBox3f(low, high))
+    return result
 
 
 def _max3(c):
@@ -363,10 +377,11 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         hemisphere) and the boats' hulls: a child refracted down at a point of the sea
         whose line misses every boat's bounding box would only escape, so its radiance is
         read from the environment here instead of traced (a quarter of the rays on the
-        spectral sea). ``seas``: the sea shapes; ``boxes``: the boats' bounding boxes.
+        spectral sea). ``seas``: the sea shapes; ``boxes``: the boats' bounding boxes (None:
+        unknown, every child is traced).
         Returns (that radiance, 0 elsewhere; the children still to trace).
         """
-        if env is None or not seas or not self.deep_water:
+        if env is None or not seas or boxes is None or not self.deep_water:
             return mi.Color3f(0.0), live_t
         at_sea = mi.Bool(False)
         for sea in seas:
