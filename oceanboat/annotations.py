@@ -268,63 +268,98 @@ def pixel_centre_pass(renderer, amodal_region=None) -> PixelLabels:
     miss the sky. ``amodal_region`` [x, y, w, h] [pixels] limits the amodal
     pass's look through the sea to that box (the boat's projection, :func:`amodal_box`), or to
     the union of a list of such boxes (one per boat); None: everywhere.
+
+    Two kernels: the first hits of every pixel, then the amodal pass on the pixels it looks
+    through only (in the region, not on a boat, not the sky), from the rays the first
+    kernel spawned there: the same rays, without tracing every masked-off pixel's layers.
     """
     import drjit as dr
 
     mi = renderer.mi
     scene = renderer.mi_scene
-    sensor = scene.sensors()[0]
     w, h = renderer.scene.render.width, renderer.scene.render.height
     index = dr.arange(mi.UInt32, w * h)
-    x, y = index % w, index // w
-    position = mi.Point2f((mi.Float(x) + 0.5) / w, (mi.Float(y) + 0.5) / h)
-    ray, _ = sensor.sample_ray(0.0, 0.5, position, mi.Point2f(0.5, 0.5))
+    position = mi.Point2f((mi.Float(index % w) + 0.5) / w, (mi.Float(index // w) + 0.5) / h)
+    ray, _ = scene.sensors()[0].sample_ray(0.0, 0.5, position, mi.Point2f(0.5, 0.5))
     shapes = scene.shapes()
     boat = [mi.ShapePtr(s) for s in shapes if s.id().startswith("boat")]
     water = [mi.ShapePtr(s) for s in shapes if s.id() == "water"]
-    member = _member
 
     si = scene.ray_intersect(ray)
     valid = si.is_valid()
     ids = _instance_ids(mi, scene, si, valid)
-    first_boat = valid & member(si, boat)
-    first_water = valid & member(si, water)
+    first_boat = valid & _member(si, boat)
+    first_water = valid & _member(si, water)
     depth = dr.select(valid, si.t, dr.inf)
-    # The amodal pass: look through everything but the boat, keeping boat hits above the sea's mean level.
-    amodal = mi.Bool(first_boat)
-    active = valid & ~first_boat
-    if amodal_region is not None:
-        boxes = amodal_region if amodal_region and isinstance(amodal_region[0], (list, tuple)) else [amodal_region]
-        px, py = mi.Float(x) + 0.5, mi.Float(y) + 0.5
-        inside = mi.Bool(False)
-        for box in boxes:  # one box per boat: a kernel per number of boats
-            # Opaque: literals would compile a new kernel for every image.
-            x0, y0, x1, y1 = (dr.opaque(mi.Float, float(c)) for c in (
-                box[0], box[1], box[0] + box[2], box[1] + box[3]))
-            inside |= (px >= x0) & (px <= x1) & (py >= y0) & (py <= y1)
-        active &= inside
-    r = si.spawn_ray(ray.d)
-    behind = []
-    # Through the boats too (each boat's amodal mask sees through the others): more surfaces per boat.
-    for _ in range(amodal_layers(len(renderer.scene.fleet) + 1)):
-        sj = scene.ray_intersect(r, active)
-        hit = active & sj.is_valid()
-        above = hit & member(sj, boat) & (sj.p.y >= _mean_sea_level(sj.p, renderer.scene, mi))
-        amodal |= above
-        behind.append(dr.select(above, _instance_ids(mi, scene, sj, hit), 0))
-        active = hit
-        r = sj.spawn_ray(r.d)
-    dr.eval(first_boat, first_water, depth, amodal, ids, *behind)
+    onward = si.spawn_ray(ray.d)
+    dr.eval(valid, first_boat, first_water, depth, ids, onward.o, onward.d)
     shape = (h, w)
     is_boat = np.asarray(first_boat).reshape(shape)
     is_water = np.asarray(first_water).reshape(shape)
     semantic = np.full(shape, SKY, dtype=np.uint8)
     semantic[is_water] = WATER
     semantic[is_boat] = OBSTACLE
+    # The amodal pass: look through everything but the boat, keeping boat hits above the sea's mean level.
+    lanes = np.flatnonzero(np.asarray(valid).reshape(shape) & ~is_boat & _in_region(amodal_region, w, h))
+    above, layers = _look_behind(renderer, onward, lanes, boat)
+    amodal = is_boat.copy()
+    amodal.reshape(-1)[lanes] |= above
+    behind = np.zeros((layers.shape[0], h * w), dtype=np.uint8)
+    behind[:, lanes] = layers
     return PixelLabels(semantic=semantic, instance=np.asarray(ids, dtype=np.int32).reshape(shape),
-                       amodal=np.asarray(amodal).reshape(shape) | is_boat,
-                       depth=np.asarray(depth, dtype=np.float32).reshape(shape),
-                       behind=np.stack([np.asarray(b, dtype=np.uint8).reshape(shape) for b in behind]))
+                       amodal=amodal, depth=np.asarray(depth, dtype=np.float32).reshape(shape),
+                       behind=behind.reshape(-1, h, w))
+
+
+def _in_region(amodal_region, width: int, height: int) -> np.ndarray:
+    """(H, W) bool: the pixels whose centre lies in one of the boxes [x, y, w, h] of ``amodal_region``
+    (edges included, compared in float32 as Dr.Jit did); everywhere for None."""
+    if amodal_region is None:
+        return np.ones((height, width), dtype=bool)
+    boxes = amodal_region if amodal_region and isinstance(amodal_region[0], (list, tuple)) else [amodal_region]
+    px = np.arange(width, dtype=np.float32) + np.float32(0.5)
+    py = np.arange(height, dtype=np.float32) + np.float32(0.5)
+    inside = np.zeros((height, width), dtype=bool)
+    for box in boxes if amodal_region else []:
+        x0, y0, x1, y1 = (np.float32(c) for c in (box[0], box[1], box[0] + box[2], box[1] + box[3]))
+        inside |= ((py >= y0) & (py <= y1))[:, None] & ((px >= x0) & (px <= x1))[None, :]
+    return inside
+
+
+def _look_behind(renderer, onward, lanes: np.ndarray, boat: list) -> tuple[np.ndarray, np.ndarray]:
+    """The amodal pass on pixels ``lanes`` (flat indices), from the rays ``onward`` spawned past their
+    first hits: (above, (L, lanes) uint8) — whether a boat is met above mean sea level behind, and per
+    further surface the instance id of a boat hit above mean sea level there, else 0.
+
+    A symbolic loop over the surfaces (traced once, not once per surface); each ray stops at
+    its first miss, and layer k's ids are scattered into row k.
+    """
+    import drjit as dr
+
+    mi = renderer.mi
+    scene = renderer.mi_scene
+    count = amodal_layers(len(renderer.scene.fleet) + 1)
+    n = int(lanes.size)
+    if n == 0:
+        return np.zeros(0, dtype=bool), np.zeros((count, 0), dtype=np.uint8)
+    at = mi.UInt32(lanes.astype(np.uint32))
+    ray = mi.Ray3f(dr.gather(mi.Point3f, onward.o, at), dr.gather(mi.Vector3f, onward.d, at))
+    behind = dr.zeros(mi.UInt32, count * n)
+    lane = dr.arange(mi.UInt32, n)
+
+    def body(k, active, r, above_any):
+        # Through the boats too (each boat's amodal mask sees through the others): more surfaces per boat.
+        sj = scene.ray_intersect(r, active)
+        hit = active & sj.is_valid()
+        above = hit & _member(sj, boat) & (sj.p.y >= _mean_sea_level(sj.p, renderer.scene, mi))
+        dr.scatter(behind, _instance_ids(mi, scene, sj, hit), k * n + lane, above)
+        return k + 1, hit, sj.spawn_ray(r.d), above_any | above
+
+    state = (dr.zeros(mi.UInt32, n), dr.full(mi.Bool, True, n), ray, dr.full(mi.Bool, False, n))
+    _, _, _, above_any = dr.while_loop(state, lambda k, active, r, above_any: active & (k < count), body,
+                                       labels=("k", "active", "r", "above_any"), label="amodal layers")
+    dr.eval(above_any, behind)
+    return np.asarray(above_any), np.asarray(behind, dtype=np.uint8).reshape(count, n)
 
 
 def amodal_layers(boats: int) -> int:

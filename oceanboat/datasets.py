@@ -34,6 +34,7 @@ import os
 import re
 import time
 from collections.abc import Mapping
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -292,12 +293,17 @@ def render_image(pool, base, spec, seed: int, index: int, out_dir, key: str, exr
     camera = an.camera_model(scene)
     boxes = an.loaded_boat_boxes(renderer, camera)  # the amodal pass looks through the sea only in region
     labels = an.pixel_centre_pass(renderer, _amodal_region(boxes, scene.render.width, scene.render.height))
+    paths = file_paths(out_dir, index, exr)
+    # The EXR's compression runs in a thread (OpenEXR releases the GIL) while this one makes the
+    # annotations and the PNGs; it is done before the labels file, the image's last, is written.
+    writer = ThreadPoolExecutor(max_workers=1)
+    depth = writer.submit(save_exr, paths["depth"], result.image, {"depth.Y": labels.depth}) if exr else None
+    writer.shutdown(wait=False)
     round_sea = an.sea_is_round(renderer)
     height = float(scene.camera.position[1])
     horizon = an.horizon_line(camera, an.sea_horizon_dip(height, round_sea))
     image_id = index + 1
     visible, hidden = _annotations(labels, scene, camera, image_id, boxes)
-    paths = file_paths(out_dir, index, exr)
     rel = {kind: path.relative_to(out_dir).as_posix() for kind, path in paths.items()}
     w, h = scene.render.width, scene.render.height
     record = {
@@ -324,8 +330,8 @@ def render_image(pool, base, spec, seed: int, index: int, out_dir, key: str, exr
         Image.fromarray(labels.semantic, "L").save(tmp, format="PNG", compress_level=1)
 
     atomic_write(paths["semantic"], write_semantic)
-    if exr:
-        save_exr(paths["depth"], result.image, {"depth.Y": labels.depth})
+    if depth is not None:
+        depth.result()  # its error, if any, raised here
     # Last: its presence says the image is complete.
     atomic_write_bytes(paths["labels"], json.dumps(record, indent=1, default=str).encode("utf-8"))
     t4 = time.perf_counter()

@@ -77,25 +77,60 @@ _TOE = _limb_scale(_X_PIVOT, _Y_PIVOT)
 _SHOULDER = _limb_scale(1.0 - _X_PIVOT, 1.0 - _Y_PIVOT)
 
 
+def _working_type(values: np.ndarray) -> type:
+    """The float type the view computes in: float32 for float32 input (a rendered picture), else float64."""
+    return np.float32 if values.dtype == np.float32 else np.float64
+
+
 def agx_sigmoid(x: np.ndarray) -> np.ndarray:
-    """AgX's curve on log-encoded values x ∈ [0, 1] → [0, 1] (f(0) = 0, f(1) = 1)."""
-    d = AGX_SLOPE * (np.asarray(x, dtype=np.float64) - _X_PIVOT)
-    scale = np.where(d < 0.0, _TOE, _SHOULDER)
-    return _Y_PIVOT + d / (1.0 + np.abs(d / scale) ** AGX_POWER) ** (1.0 / AGX_POWER)
+    """AgX's curve on log-encoded values x ∈ [0, 1] → [0, 1] (f(0) = 0, f(1) = 1).
+
+    In float32 for float32 ``x``, else in float64. The limbs' powers are taken as
+    t^1.5 = t·√t and u^(1/1.5) = ∛(u²), the same function at a fraction of np.power's cost.
+    """
+    x = np.asarray(x)
+    f = _working_type(x)
+    d = x.astype(f)  # a copy, changed in place below
+    d -= f(_X_PIVOT)
+    d *= f(AGX_SLOPE)
+    t = d / np.where(d < 0.0, f(_TOE), f(_SHOULDER))
+    np.abs(t, out=t)
+    t *= np.sqrt(t)
+    t += f(1.0)
+    np.square(t, out=t)
+    np.cbrt(t, out=t)
+    d /= t
+    d += f(_Y_PIVOT)
+    return d
 
 
 def agx(display_linear: np.ndarray) -> np.ndarray:
-    """AgX: display-linear scene values (…, 3), unbounded → linear display RGB in [0, 1]."""
-    c = np.maximum(np.asarray(display_linear, dtype=np.float64), 2e-10) @ AGX_INSET.T
-    x = (np.log2(np.maximum(c, 1e-10)) - AGX_MIN_EV) / (AGX_MAX_EV - AGX_MIN_EV)
-    y = agx_sigmoid(np.clip(x, 0.0, 1.0)) ** 2.4
-    return np.clip(y @ AGX_OUTSET.T, 0.0, 1.0)
+    """AgX: display-linear scene values (…, 3), unbounded → linear display RGB in [0, 1].
+
+    In float32 for float32 input (what :func:`view_transform` passes: a PNG's 8 bits
+    are far coarser than float32's rounding), else in float64.
+    """
+    display_linear = np.asarray(display_linear)
+    f = _working_type(display_linear)
+    c = np.maximum(display_linear.astype(f, copy=False), f(2e-10)) @ AGX_INSET.T.astype(f)
+    np.maximum(c, f(1e-10), out=c)
+    np.log2(c, out=c)
+    c -= f(AGX_MIN_EV)
+    c *= f(1.0 / (AGX_MAX_EV - AGX_MIN_EV))
+    np.clip(c, f(0.0), f(1.0), out=c)
+    y = agx_sigmoid(c)
+    np.maximum(y, f(0.0), out=y)  # f(0) rounds to about ±10⁻⁸ in float32: no power of a negative
+    np.power(y, f(2.4), out=y)
+    y = y @ AGX_OUTSET.T.astype(f)
+    return np.clip(y, f(0.0), f(1.0), out=y)
 
 
-def scene_linear(radiance: np.ndarray, exposure: float = 0.0) -> np.ndarray:
-    """Radiance → display-linear scene values π · 2^EV · L, NaN/Inf scrubbed, ≥ 0."""
-    x = np.nan_to_num(np.asarray(radiance, dtype=np.float64), nan=0.0, posinf=1e6, neginf=0.0)
-    return np.maximum(x, 0.0) * (math.pi * 2.0 ** exposure)
+def scene_linear(radiance: np.ndarray, exposure: float = 0.0, dtype: type = np.float64) -> np.ndarray:
+    """Radiance → display-linear scene values π · 2^EV · L (as ``dtype``), NaN/Inf scrubbed, ≥ 0."""
+    x = np.nan_to_num(np.asarray(radiance, dtype=dtype), nan=0.0, posinf=1e6, neginf=0.0)
+    x = np.maximum(x, dtype(0.0))
+    x *= dtype(math.pi * 2.0 ** exposure)
+    return x
 
 
 def auto_exposure(radiance: np.ndarray, key: float = MIDDLE_GREY) -> float:
@@ -148,5 +183,5 @@ def view_transform(radiance: np.ndarray, exposure: float = 0.0,
     if view == "standard":
         return display_rgb(radiance, exposure)
     if view == "agx":
-        return agx(scene_linear(radiance, exposure)).astype(np.float32)
+        return agx(scene_linear(radiance, exposure, np.float32))
     raise ValueError(f"view must be one of {', '.join(VIEWS)}, not {view!r}")

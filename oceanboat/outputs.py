@@ -121,6 +121,9 @@ KNEE = film.KNEE
 display_rgb = film.display_rgb
 #: Entries of the display → 8-bit sRGB lookup table (steps of 1.5·10⁻⁵).
 LUT_SIZE = 1 << 16
+#: Pixels converted to display values at once (a piece of a memory chunk, its float
+#: temporaries about 1 MB each: in cache, 1.5× faster than whole chunks).
+DISPLAY_PIXELS = 1 << 16
 
 
 def srgb_encode(linear: np.ndarray) -> np.ndarray:
@@ -146,10 +149,14 @@ def to_srgb8(radiance: np.ndarray, exposure: float = 0.0, view: str = "standard"
     radiance = np.asarray(radiance)
     if radiance.ndim != 3:
         return _srgb8_of(radiance, exposure, view)
-    # In chunks of rows: the view's float temporaries stay small for any picture size.
+    # In chunks of rows: the view's float temporaries stay small for any picture size; each
+    # converted in pieces of about DISPLAY_PIXELS, whose temporaries stay in the CPU's cache.
     pixels = np.empty((*radiance.shape[:2], 3), dtype=np.uint8)
+    step = max(1, DISPLAY_PIXELS // max(1, radiance.shape[1]))
     for rows in memory.row_chunks(*radiance.shape[:2]):
-        pixels[rows] = _srgb8_of(radiance[rows], exposure, view)
+        for y in range(rows.start, rows.stop, step):
+            piece = slice(y, min(rows.stop, y + step))
+            pixels[piece] = _srgb8_of(radiance[piece], exposure, view)
         memory.release_rows(radiance, rows)
     return pixels
 

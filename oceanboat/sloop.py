@@ -770,19 +770,11 @@ def _most_mass(p, water_density: float = SEA_WATER_DENSITY) -> float:
 # --------------------------------------------------------------------------
 # Render shapes: crease-aware normals, regions grouped by finish
 
-def crease_normals(mesh: trimesh.Trimesh, faces: np.ndarray | None = None,
-                   crease_deg: float = CREASE_DEG) -> trimesh.Trimesh:
-    """A copy of ``mesh`` (or of its ``faces``) whose vertices split at creases.
-
-    Each face corner's normal is the angle-weighted mean of the normals of the
-    faces around its vertex that turn less than ``crease_deg`` from its own
-    face; corners with equal position and normal share one vertex again. The
-    hull's sheer, transom edge and stem stay sharp, its bilge smooth. The
-    whole mesh decides the normals, so pieces of it meet without a seam.
-    """
+def vertex_fans(mesh: trimesh.Trimesh) -> tuple[np.ndarray, np.ndarray]:
+    """(faces around each vertex, −1 padded to the largest valence (V, valence); the angle of each
+    of those faces' corners at the vertex (V, valence)): what :func:`crease_normals` weighs."""
     verts = np.asarray(mesh.vertices)
     all_faces = np.asarray(mesh.faces)
-    fn = np.asarray(mesh.face_normals)
     corners = verts[all_faces]
     angles = np.empty((len(all_faces), 3))
     for k in range(3):
@@ -802,13 +794,59 @@ def crease_normals(mesh: trimesh.Trimesh, faces: np.ndarray | None = None,
     around[flat_v[order], rank] = order // 3
     weight = np.zeros((len(verts), valence))
     weight[flat_v[order], rank] = angles.ravel()[order]
+    return around, weight
+
+
+#: Corners whose vertex has at most this many faces around it (most of a mesh: 6) are weighed in
+#: arrays this wide; the few of higher valence (a stem's head: 60) in arrays as wide as theirs.
+NARROW_FAN = 8
+
+
+def _corner_normals(fn, around, weight, sub, own, cos_crease: float) -> tuple[np.ndarray, np.ndarray]:
+    """(normal sums (3k, 3), weights (3k, valence)) of the corners ``sub`` (k, 3) of faces ``own``: each
+    corner's angle-weighted sum of the normals ``fn`` of the faces around its vertex within the crease.
+
+    In two groups of corners, each padded only to its own largest valence: the sums are the
+    same, term by term in the same order (padding adds zeros after the last face).
+    """
+    corner, face = sub.ravel(), np.repeat(own, 3)
+    wide = (around >= 0).sum(axis=1)[corner] > NARROW_FAN
+    normals = np.empty((corner.size, 3))
+    w = np.zeros((corner.size, around.shape[1]))
+    for group, width in ((~wide, min(NARROW_FAN, around.shape[1])), (wide, around.shape[1])):
+        if not group.any():
+            continue
+        nbr = around[corner[group], :width]
+        fans = fn[np.maximum(nbr, 0)]                  # (corners, width, 3)
+        dots = np.einsum("kd,kvd->kv", fn[face[group]], fans)
+        chosen = np.where((nbr >= 0) & (dots >= cos_crease), weight[corner[group], :width], 0.0)
+        w[group, :width] = chosen
+        normals[group] = np.einsum("kv,kvd->kd", chosen, fans)
+    return normals, w
+
+
+def crease_normals(mesh: trimesh.Trimesh, faces: np.ndarray | None = None,
+                   crease_deg: float = CREASE_DEG, fans: tuple[np.ndarray, np.ndarray] | None = None,
+                   ) -> trimesh.Trimesh:
+    """A copy of ``mesh`` (or of its ``faces``) whose vertices split at creases.
+
+    Each face corner's normal is the angle-weighted mean of the normals of the
+    faces around its vertex that turn less than ``crease_deg`` from its own
+    face; corners with equal position and normal share one vertex again. The
+    hull's sheer, transom edge and stem stay sharp, its bilge smooth. The
+    whole mesh decides the normals, so pieces of it meet without a seam.
+    ``fans``: the mesh's :func:`vertex_fans`, when several pieces of it are made.
+    """
+    verts = np.asarray(mesh.vertices)
+    all_faces = np.asarray(mesh.faces)
+    fn = np.asarray(mesh.face_normals)
+    around, weight = vertex_fans(mesh) if fans is None else fans
     chosen = np.arange(len(all_faces)) if faces is None else np.asarray(faces)
     cos_crease = math.cos(math.radians(crease_deg))
     sub = all_faces[chosen]                          # (k, 3)
     nbr = around[sub]                                # (k, 3, valence)
-    dots = np.einsum("kd,kcvd->kcv", fn[chosen], fn[np.maximum(nbr, 0)])
-    w = np.where((nbr >= 0) & (dots >= cos_crease), weight[sub], 0.0)
-    normals = np.einsum("kcv,kcvd->kcd", w, fn[np.maximum(nbr, 0)])
+    normals, w = _corner_normals(fn, around, weight, sub, chosen, cos_crease)
+    w = w.reshape(nbr.shape)
     normals /= np.maximum(np.linalg.norm(normals, axis=-1, keepdims=True), 1e-30)
     # Weld corners of one vertex that chose the same faces (a key that does not
     # depend on the pose, so a moved part keeps its vertex count).
@@ -832,7 +870,7 @@ def render_shapes(meshes: SloopMeshes) -> dict[str, trimesh.Trimesh]:
     Sails keep their smooth normals (open sheets, no creases). The vertex and
     face counts depend on the parameters only, not on the pose or the boom.
     """
-    shapes = {}
+    shapes, fans = {}, {}
     for shape, pieces in RENDER_SHAPES.items():
         parts = []
         for part, region in pieces:
@@ -852,7 +890,9 @@ def render_shapes(meshes: SloopMeshes) -> dict[str, trimesh.Trimesh]:
                     _FIXED_CREASES[key] = crease_normals(mesh, faces)
                 parts.append(_FIXED_CREASES[key])
                 continue
-            parts.append(crease_normals(mesh, faces))
+            if part not in fans:  # a part in several shapes (the hull's finishes): its fans once
+                fans[part] = vertex_fans(mesh)
+            parts.append(crease_normals(mesh, faces, fans=fans[part]))
         verts = np.concatenate([m.vertices for m in parts])
         offsets = np.cumsum([0] + [len(m.vertices) for m in parts[:-1]])
         faces = np.concatenate([m.faces + o for m, o in zip(parts, offsets, strict=True)])
