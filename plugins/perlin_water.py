@@ -116,9 +116,9 @@ import math
 import drjit as dr
 import mitsuba as mi
 import numpy as np
+
 from oceanboat.plugins import noise_kernel, rough_water
 from oceanboat.plugins.attribute_bsdf import AttributeBSDF
-
 from oceanboat.sea.noise import octave_lattices
 from oceanboat.sea.water import FADE_END, FADE_START, MIN_COS, UNIT_SLOPE_VARIANCE, octave_drift
 

@@ -111,9 +111,9 @@ import math
 import drjit as dr
 import mitsuba as mi
 import numpy as np
+
 from oceanboat.plugins import rough_water
 from oceanboat.plugins.attribute_bsdf import AttributeBSDF
-
 from oceanboat.rendering import jit_buffers
 
 #: Footprint/wavelength ratios between which a cascade fades out (as the noise water's octaves).

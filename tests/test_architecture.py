@@ -202,7 +202,6 @@ def test_the_alias_table_names_no_file():
 
 def test_from_an_old_path_imports_the_same_objects():
     from oceanboat.noise import hash_noise
-
     from oceanboat.sea.noise import hash_noise as new_hash_noise
 
     assert hash_noise is new_hash_noise

@@ -88,6 +88,7 @@ def test_a_fresnel_glass_slab_transmits_exp_minus_a_d_of_its_clear_self(mi, inte
 def test_shadow_rays_through_an_absorbing_slab(mi):
     """Whitted's shadow ray through a kt = 1 slab of optical depth a·d carries exp(−a·d)."""
     import drjit as dr
+
     from oceanboat.plugins.whitted import WhittedIntegrator
 
     integrator = WhittedIntegrator(mi.Properties())

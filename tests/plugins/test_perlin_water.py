@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+
 from oceanboat.plugins.attributes import ATTRIBUTES
 
 #: float32 kernel vs float64 numpy: values and gradients of one octave on the

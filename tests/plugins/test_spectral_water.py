@@ -108,6 +108,7 @@ def test_chi2_with_foam(mi, water_dict, threshold):
 def test_full_foam_is_a_lambertian_of_the_foam_albedo(mi, water_dict):
     """With full cover the BSDF is Lambert with albedo 0.55 (Whitlock et al. 1982: 0.5–0.6)."""
     import drjit as dr
+
     from oceanboat.plugins.spectral_water import FOAM_ALBEDO
 
     bsdf = mi.load_dict({**water_dict, "foam_threshold": 50.0})
