@@ -108,7 +108,7 @@ def _blocks(image: np.ndarray, size: int = 8) -> np.ndarray:
 
 def glitter_noise(width: int, height: int, reference_spp: int) -> dict:
     import oceanboat
-    from oceanboat.rendering.mitsuba_scene import sun_position
+    from oceanboat.sky.sun import scene_sun_position as sun_position
 
     scene = glint_only(width, height, reference_spp, 0)
     sun = np.asarray(sun_position(scene).direction)

@@ -50,7 +50,7 @@ def glint_scene(wind: float, sun_time: str, camera_height: float, width: int, he
     }
     for key, value in settings.items():
         scene = scene.replace(key, value)
-    from oceanboat.rendering.mitsuba_scene import sun_position
+    from oceanboat.sky.sun import scene_sun_position as sun_position
 
     sun = np.asarray(sun_position(scene).direction, dtype=float)
     horizontal = np.array([sun[0], 0.0, sun[2]]) / math.hypot(sun[0], sun[2])

@@ -21,6 +21,7 @@ import pytest
 from oceanboat.rendering import mitsuba_scene as ms
 from oceanboat.scene.model import default_scene
 from oceanboat.sky import envmap as skymod
+from oceanboat.sky import lighting as lighting_module
 from oceanboat.sky import twilight
 from oceanboat.sky.sun import sun_rgb_irradiance
 
@@ -46,7 +47,7 @@ def _lighting_with_sun_at(mi, scene, elevation_deg):
         direction = _sun(elevation_deg)
 
     Position.elevation_deg = elevation_deg
-    with mock.patch.object(ms, "sun_position", lambda s: Position):
+    with mock.patch.object(lighting_module, "sun_position", lambda s: Position):
         return ms.lighting(scene, mi)
 
 
@@ -84,9 +85,9 @@ def test_baked_map_agrees_with_sunsky_in_every_direction(mi, rng, elevation):
     sun = _sun(elevation)
     d = _upper_hemisphere(rng)
     d = d[(d[:, 1] > 0.0) & (d @ sun < math.cos(math.radians(0.3)))]
-    sky_only, sun_only = ms._sunsky_emitters(mi, sun, ms.sky_turbidity(scene))
+    sky_only, sun_only = lighting_module._sunsky_emitters(mi, sun, ms.sky_turbidity(scene))
     radiance = ms.sun_radiance(sun_rgb_irradiance(elevation), light.sun_angular_radius)
-    reference = _eval(mi, sky_only, ms._to_sunsky_frame(d)) * ms.sunsky_scale(
+    reference = _eval(mi, sky_only, lighting_module._to_sunsky_frame(d)) * ms.sunsky_scale(
         mi, sun_only, sun, radiance)
     reference = np.maximum(reference, 0.0)  # the map holds no negative radiance
     baked = _eval(mi, env, d)

@@ -188,9 +188,9 @@ def prepared_renderer(renderer, scene):
 
 def _conditions(scene) -> dict:
     """The sun, wind, air and sea-state figures of a scene."""
-    from oceanboat.rendering import mitsuba_scene as ms
+    from oceanboat.sky.sun import scene_sun_position
 
-    sun = ms.sun_position(scene).to_dict()
+    sun = scene_sun_position(scene).to_dict()
     result: dict[str, Any] = {"sun": {k: (v.isoformat() if hasattr(v, "isoformat") else v) for k, v in sun.items()},
                               "wind": {"speed_m_s": scene.wind.speed, "height_m": 12.5,
                                        "direction_from_deg": scene.wind.direction}}
