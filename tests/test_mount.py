@@ -61,10 +61,12 @@ def test_buoy_attitude_on_a_regular_swell():
 
 def test_buoy_camera_height_follows_the_swell(monkeypatch):
     """On a regular swell, the buoy camera's height is the surface height at its point plus the lens height."""
+    import oceanboat.boat.mount
     import oceanboat.boat.pose
 
     _, _, height = _regular_swell()
     monkeypatch.setattr(oceanboat.boat.pose, "sea_height", height)
+    monkeypatch.setattr(oceanboat.boat.mount, "sea_height", height)  # the buoy reads it too
     lens = 1.5
     scene = _sloop(camera__mount="buoy", camera__position=[4.0, lens, 30.0], camera__buoy_diameter=1.0)
     heights = []
@@ -78,10 +80,12 @@ def test_buoy_camera_height_follows_the_swell(monkeypatch):
 
 
 def test_buoy_camera_looks_along_the_tilt(monkeypatch):
+    import oceanboat.boat.mount
     import oceanboat.boat.pose
 
     k, w, height = _regular_swell()
     monkeypatch.setattr(oceanboat.boat.pose, "sea_height", height)
+    monkeypatch.setattr(oceanboat.boat.mount, "sea_height", height)  # the buoy reads it too
     scene = _sloop(camera__mount="buoy", camera__position=[0.0, 1.5, 0.0], camera__direction=[1.0, 0.0, 0.0])
     t = 0.25 * 2.0 * math.pi / w  # ∂η/∂x = −a k sin(−ωt) > 0: the surface rises toward +x
     cam = world_camera(scene, t)

@@ -60,6 +60,8 @@ import numpy as np
 import trimesh
 
 from oceanboat.boat.meshes import SEA_WATER_DENSITY, draft_of_volume, submerged_volume
+from oceanboat.boat.sloop import crease_normals
+from oceanboat.boat.textures import MAX_TEXTURE_PIXELS
 from oceanboat.scene.errors import ParameterError
 
 #: File name endings read (through trimesh).
@@ -329,7 +331,6 @@ def _mean_color(textures: MeshTextures, color: np.ndarray) -> np.ndarray:
 
 def _pixels(image, mode: str, path: str, parameter: str) -> np.ndarray:
     """The 8-bit pixels of a (lazily decoded) PIL image, or the file refused."""
-    from oceanboat.boat.textures import MAX_TEXTURE_PIXELS
 
     try:
         width, height = image.size
@@ -390,7 +391,6 @@ def _checked_geometry(parts, path: str, parameter: str, length: float):
 
 @functools.lru_cache(maxsize=16)
 def _loaded(path: str, size: int, mtime_ns: int, parameter: str, length: float) -> MeshBoat:
-    from oceanboat.boat.sloop import crease_normals
 
     parts = _read_parts(path, parameter)
     scale, offset, extent = _checked_geometry(parts, path, parameter, length)

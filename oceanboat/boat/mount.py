@@ -49,6 +49,11 @@ import math
 
 import numpy as np
 
+from oceanboat.boat.meshes import placement
+from oceanboat.boat.pose import boat_pose, sea_height, waterplane_fit
+from oceanboat.boat.scene_boat import boat_draft
+from oceanboat.sea.surface import ocean_for
+
 #: What the camera can ride (``camera.mount``).
 MOUNTS = ("none", "boat", "buoy")
 
@@ -86,7 +91,6 @@ def buoy_attitude(height, x: float, z: float, diameter: float,
     """
     if not diameter > 0:
         raise ValueError(f"buoy diameter must be > 0 m, not {diameter!r}")
-    from oceanboat.boat.pose import waterplane_fit
 
     # Heading = the scene rotation puts the "bow" along world +x and "starboard" along +z.
     heave, pitch, roll = waterplane_fit(height, (float(x), float(z)), rotation_deg, diameter, diameter,
@@ -102,7 +106,6 @@ def boat_mount_frame(scene, t: float | None = None) -> tuple[np.ndarray, np.ndar
     A point p of the mount frame (see the module docstring) is at R p + origin
     in the world; a vector v is R v. ``t`` defaults to ``water.time``.
     """
-    from oceanboat.boat.pose import boat_pose
 
     return waterline_frame(scene, boat_pose(_above_boat(scene), t))
 
@@ -113,8 +116,6 @@ def waterline_frame(scene, pose) -> tuple[np.ndarray, np.ndarray]:
     The hull's placement (:func:`oceanboat.boat.meshes.placement`, as the renderer places
     it) for a :class:`oceanboat.boat.pose.BoatPose`; a point p of that frame is at R p + origin.
     """
-    from oceanboat.boat.meshes import placement
-    from oceanboat.boat.scene_boat import boat_draft
 
     draft = boat_draft(scene)
     attitude = ({"heel_deg": pose.total_heel, "pitch_deg": pose.pitch, "heave": pose.position[1]}
@@ -138,8 +139,6 @@ def buoy_frame(scene, t: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     x, z = float(cam.position[0]), float(cam.position[2])
     if scene.water.model != "spectral":
         return np.eye(3), np.array([x, 0.0, z])
-    from oceanboat.boat.pose import sea_height
-    from oceanboat.sea.surface import ocean_for
 
     t = float(scene.water.time if t is None else t)
     ocean = ocean_for(scene)

@@ -67,7 +67,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from oceanboat.boat.scene_boat import boat_draft, boat_export_meshes, boat_speed
+from oceanboat.boat.scene_boat import boom_angle as _boom_angle
+from oceanboat.boat.sloop import shape_only
+from oceanboat.boat.wind import NO_GO_DEG, generic_polar, load_polar, true_wind_angle
 from oceanboat.scene.frame import compass_to_world
+from oceanboat.scene.model import Scene
+from oceanboat.sea.mesh import earth_drop
+from oceanboat.sea.spectrum import wind_at_height
+from oceanboat.sea.surface import ocean_for
 from oceanboat.sea.waves import bilinear
 
 #: Density of air [kg m⁻³] (15 °C, sea level).
@@ -240,8 +248,6 @@ def _one_side(area: np.ndarray, nz: np.ndarray) -> np.ndarray:
 
 @functools.lru_cache(maxsize=8)
 def _particulars(boat, draft: float) -> HullParticulars:
-    from oceanboat.boat.scene_boat import boat_export_meshes
-    from oceanboat.scene.model import Scene
 
     parts = boat_export_meshes(Scene(boat=boat)).as_dict()  # boat frame, the waterline at y = 0
     lo, hi = _waterline_bounds(parts["hull"])
@@ -273,11 +279,9 @@ def hull_particulars(scene) -> HullParticulars:
     """The :class:`HullParticulars` of the scene's boat (cached per boat)."""
     import dataclasses
 
-    from oceanboat.boat.scene_boat import boat_draft
 
     # Where the boat is and where it heads do not change its hull: one cache entry per hull
     # (a fleet of identical boats), not per place.
-    from oceanboat.boat.sloop import shape_only
 
     b = scene.boat  # nor do its colours
     hull = dataclasses.replace(b, position=(0.0, 0.0), heading=0.0, sloop=shape_only(b.sloop),
@@ -440,7 +444,6 @@ def lift_slope(aspect_ratio: float) -> float:
 
 def _boat_state(scene, t: float):
     """Speed [m/s] and world (x, z) [m] of the boat at the sea's clock ``t``."""
-    from oceanboat.boat.scene_boat import boat_speed
 
     b = scene.boat
     speed = boat_speed(scene)  # boat.motor_speed under motor, else from the wind
@@ -451,8 +454,6 @@ def _boat_state(scene, t: float):
 
 def wind_heel(scene, speed: float) -> dict:
     """Heel, leeway and apparent wind of the scene's boat sailing at ``speed`` [m/s] (see module docstring)."""
-    from oceanboat.boat.wind import NO_GO_DEG, generic_polar, load_polar, true_wind_angle
-    from oceanboat.sea.spectrum import wind_at_height
 
     b, w, a = scene.boat, scene.wind, scene.animation
     hull = hull_particulars(scene)
@@ -499,7 +500,6 @@ def boat_pose(scene, t: float | None = None) -> BoatPose:
     t : float, optional
         Time [s] on the sea's clock (as :meth:`oceanboat.sea.waves.Ocean.height`'s).
     """
-    from oceanboat.boat.scene_boat import boom_angle as _boom_angle
 
     t = float(scene.water.time if t is None else t)
     b = scene.boat
@@ -507,8 +507,6 @@ def boat_pose(scene, t: float | None = None) -> BoatPose:
     boom = _boom_angle(scene)
     if scene.water.model != "spectral":
         return BoatPose((x, 0.0, z), float(b.heading), boom=boom, speed=speed, time=t)
-    from oceanboat.sea.mesh import earth_drop
-    from oceanboat.sea.surface import ocean_for
 
     ocean = ocean_for(scene)
     hull = hull_particulars(scene)

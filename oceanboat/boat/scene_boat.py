@@ -11,6 +11,14 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from oceanboat.boat.mesh_boat import check_mesh_file
+from oceanboat.boat.meshes import BoatDimensions, buoyancy_draft
+from oceanboat.boat.meshes import boat_meshes as build
+from oceanboat.boat.wind import NO_GO_DEG, generic_polar, load_polar
+from oceanboat.boat.wind import boat_speed as sailing_speed
+from oceanboat.boat.wind import boom_angle as angle
+from oceanboat.scene.frame import compass_to_world
+
 if TYPE_CHECKING:
     from oceanboat.scene.model import Scene
 
@@ -21,7 +29,6 @@ BOAT_PARTS = ("hull", "mast", "sail")
 
 def boat_dimensions(scene: Scene):
     """The scene's :class:`oceanboat.boat.meshes.BoatDimensions`."""
-    from oceanboat.boat.meshes import BoatDimensions
 
     b = scene.boat
     return BoatDimensions(length=b.length, width=b.width, board_height=b.board_height,
@@ -42,15 +49,12 @@ def boat_parts(scene: Scene) -> tuple[str, ...]:
 
 def mesh_model(scene: Scene):
     """The scene's imported boat (``boat.model = "mesh"``): a :class:`oceanboat.boat.mesh_boat.MeshBoat`."""
-    from oceanboat.boat.mesh_boat import check_mesh_file
 
     return check_mesh_file(scene.boat.mesh, "boat.mesh", scene.boat.length)
 
 
 def boom_angle(scene: Scene) -> float:
     """The sail's boom angle [deg] for the scene's heading and wind (:func:`oceanboat.boat.wind.boom_angle`)."""
-    from oceanboat.boat.wind import NO_GO_DEG, generic_polar, load_polar
-    from oceanboat.boat.wind import boom_angle as angle
 
     a = scene.animation
     # The sail luffs inside the same no-go zone that stops the boat.
@@ -73,7 +77,6 @@ def boat_draft(scene: Scene) -> float:
         from oceanboat.boat.mesh_boat import mesh_draft
 
         return mesh_draft(mesh_model(scene), b.mass)
-    from oceanboat.boat.meshes import buoyancy_draft
 
     return buoyancy_draft(boat_dimensions(scene), b.mass)
 
@@ -95,14 +98,12 @@ def boat_export_meshes(scene: Scene):
         hull = mesh_model(scene).hull.copy()
         hull.apply_translation([0.0, -boat_draft(scene), 0.0])
         return MeshBoatMeshes(hull)
-    from oceanboat.boat.meshes import boat_meshes as build
 
     return build(boat_dimensions(scene), draft=b.draft, mass_kg=b.mass)
 
 
 def boat_speed(scene: Scene) -> float:
     """Speed [m/s] of the scene's boat: ``boat.motor_speed`` under motor, else from the wind."""
-    from oceanboat.boat.wind import boat_speed as sailing_speed
 
     b, w, a = scene.boat, scene.wind, scene.animation
     if b.propulsion == "motor":
@@ -126,7 +127,6 @@ def fleet_at(scene: Scene, t: float) -> tuple:
     """The fleet ``t`` seconds on: each entry moved along its heading at its own speed."""
     import dataclasses
 
-    from oceanboat.scene.frame import compass_to_world
 
     moved = []
     for sub in fleet_scenes(scene):

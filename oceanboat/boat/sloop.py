@@ -34,7 +34,7 @@ import trimesh
 
 from oceanboat.boat import rig
 from oceanboat.boat.hull import make_mesh
-from oceanboat.boat.meshes import SEA_WATER_DENSITY, submerged_volume
+from oceanboat.boat.meshes import SEA_WATER_DENSITY, place_boat, submerged_volume
 
 #: Assert the invariants of every closed part where it is built (tests set it).
 STRICT = False
@@ -923,7 +923,6 @@ def sloop_meshes(p, *, position_xz=(0.0, 0.0), heading_deg: float = 0.0,
     heel_deg, pitch_deg, heave
         Attitude and heave on the waves (:func:`oceanboat.boat.meshes.place_boat`).
     """
-    from oceanboat.boat.meshes import place_boat
 
     depth = draft if draft is not None else floating_draft(
         p, float(p.mass if mass_kg is None else mass_kg))

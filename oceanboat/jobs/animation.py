@@ -43,6 +43,8 @@ from oceanboat.jobs.frames import (  # FrameTiming: its old home was here
 from oceanboat.jobs.video import check_video_path, write_video
 from oceanboat.rendering.progress import progress_bar
 from oceanboat.scene.errors import OceanboatError, ParameterError
+from oceanboat.scene.frame import compass_to_world
+from oceanboat.scene.model import Scene, apply_overrides
 
 
 @dataclass(frozen=True)
@@ -133,7 +135,6 @@ def _motor_states(scene, states: list[BoatState]) -> list[BoatState]:
     """``states`` (the sailing model's clock and boom) with the motor's speed and positions."""
     import dataclasses
 
-    from oceanboat.scene.frame import compass_to_world
 
     b = scene.boat
     bow = compass_to_world(b.heading, 0.0, scene.sun.rotation)
@@ -145,7 +146,6 @@ def _motor_states(scene, states: list[BoatState]) -> list[BoatState]:
 
 
 def _check_scene(scene) -> None:
-    from oceanboat.scene.model import Scene
 
     if not isinstance(scene, Scene):
         raise TypeError(f"scene must be an oceanboat Scene (or a dict of a scene file), "
@@ -242,7 +242,6 @@ def frame_scene(scene, pose: FramePose, *, draft: float | None = None):
 
 def _validated(scene, pose: FramePose):
     """``frame_scene`` through full validation: a ParameterError names what leaves its range."""
-    from oceanboat.scene.model import apply_overrides
 
     return apply_overrides(scene, {
         "boat.position": list(pose.boat.position_xz), "water.time": pose.water_time_s,

@@ -18,6 +18,11 @@ from pathlib import Path
 
 import numpy as np
 
+from oceanboat.rendering.outputs import atomic_write_bytes
+from oceanboat.rendering.renderer import Renderer
+from oceanboat.scene.model import apply_overrides, default_scene
+from oceanboat.scenes import FOLDER
+
 #: Image sizes of the full run (the largest is 4.2 megapixels).
 SIZES = ((320, 180), (640, 360), (960, 540), (1280, 720), (1920, 1080), (2560, 1440),
          (2732, 1536))
@@ -29,13 +34,11 @@ REPEATS = 3
 
 def _textures_dir() -> Path:
     """The shipped textures (``scenes/textures``, installed as ``oceanboat.scenes``)."""
-    from oceanboat.scenes import FOLDER
 
     return FOLDER / "textures"
 
 
 def _scene(width: int, height: int, spp: int, textured: bool):
-    from oceanboat.scene.model import apply_overrides, default_scene
 
     overrides = {"render.width": width, "render.height": height, "render.spp": spp}
     if textured:
@@ -48,7 +51,6 @@ def _scene(width: int, height: int, spp: int, textured: bool):
 def time_render(width: int, height: int, spp: int, textured: bool,
                 repeats: int = REPEATS) -> dict:
     """Median wall time (s) of warm renders of the default scene at one size."""
-    from oceanboat.rendering.renderer import Renderer
 
     renderer = Renderer(_scene(width, height, spp, textured))
     renderer.render()  # compiles, or loads the kernels from Dr.Jit's cache
@@ -75,7 +77,6 @@ def run_bench(out_dir: str | Path, quick: bool = False, progress: bool = True) -
     """Run the benchmark and write ``bench.json`` and ``bench.png`` into ``out_dir``."""
     from tqdm import tqdm
 
-    from oceanboat.rendering.outputs import atomic_write_bytes
 
     sizes = QUICK_SIZES if quick else SIZES
     spp = 8 if quick else 16

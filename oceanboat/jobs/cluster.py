@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from oceanboat.jobs.frames import FrameTiming, write_frame
+from oceanboat.rendering.renderer import Renderer, RenderResult, picture_bands
 from oceanboat.scene.errors import OceanboatError, ParameterError
 from oceanboat.scene.params import check_count
 
@@ -104,7 +106,6 @@ def worker_renderer(base, scene):
     """
     import os
 
-    from oceanboat.rendering.renderer import Renderer
 
     key = _scene_key(base)
     renderer = _CACHE.get(key)
@@ -124,7 +125,6 @@ def worker_renderer(base, scene):
 def _frame_task(base, scene, index: int, n_frames: int, out_dir: str, exposure: float,
                 key: str | None = None):
     """Worker side of :func:`animate_frames`: render and write one frame."""
-    from oceanboat.jobs.frames import FrameTiming, write_frame
 
     t0 = time.perf_counter()
     renderer = worker_renderer(base, scene)
@@ -177,7 +177,6 @@ def render_bands(client, scene, *, seed: int | None = None, spp: int | None = No
     ``bands`` (a count) splits it otherwise: the same picture for the same
     count, but another sample pattern than one process.
     """
-    from oceanboat.rendering.renderer import RenderResult, picture_bands
 
     r = scene.render
     seed = r.seed if seed is None else seed

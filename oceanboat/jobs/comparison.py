@@ -44,9 +44,12 @@ from pathlib import Path
 
 import numpy as np
 
+from oceanboat.jobs import report
+from oceanboat.rendering import mitsuba_scene as ms
 from oceanboat.rendering import outputs
 from oceanboat.rendering.progress import progress_bar
-from oceanboat.scene.model import Scene
+from oceanboat.rendering.renderer import Renderer, _check_scene
+from oceanboat.scene.model import Scene, portable_dict
 from oceanboat.scene.params import check_count
 
 #: ε of the relative MSE, in display-linear units (white Lambert under 1 kW m⁻² = 1).
@@ -235,7 +238,6 @@ def region_masks(scene: Scene, layers: dict[str, np.ndarray], mi) -> dict[str, n
     """
     r = scene.render
     boat = np.asarray(layers["boat.Y"]) > 0.5
-    from oceanboat.rendering import mitsuba_scene as ms
 
     sensor = mi.load_dict(ms.sensor_dict(mi, scene))
     ys, xs = np.meshgrid(np.arange(r.height), np.arange(r.width), indexing="ij")
@@ -333,8 +335,6 @@ def compare(scene: Scene, out_dir: str | Path, *, spp: int | None = None,
     ParameterError
         ``spp`` / ``ref_spp`` out of range.
     """
-    from oceanboat.jobs import report
-    from oceanboat.rendering.renderer import _check_scene
 
     _check_scene(scene)
     spp = check_count(scene.render.spp if spp is None else spp, "spp", *SPP_RANGE)
@@ -353,7 +353,6 @@ def compare(scene: Scene, out_dir: str | Path, *, spp: int | None = None,
 
 def _comparison_renders(scene: Scene, spp: int, ref_spp: int, bar) -> dict:
     """The Whitted, consistent-Whitted and two path-traced half renders, with their timings."""
-    from oceanboat.rendering.renderer import Renderer
 
     seed = scene.render.seed
     timings = {}
@@ -419,7 +418,6 @@ def _comparison_metrics(scene: Scene, renders: dict, spp: int, ref_spp: int) -> 
 
 def _comparison_files(scene: Scene, out: Path, renders: dict) -> dict[str, str]:
     """Write the EXRs, the side-by-side and the heat maps; their names by kind."""
-    from oceanboat.scene.model import portable_dict
 
     exposure = scene.render.exposure
     whitted, consistent, reference = renders["whitted"], renders["consistent"], renders["reference"]

@@ -41,8 +41,19 @@ from typing import Any
 
 import numpy as np
 
+from oceanboat import __version__
+from oceanboat.boat.scene_boat import fleet_scenes
+from oceanboat.jobs.frames import FolderLock, is_complete_frame
+from oceanboat.jobs.vary import VarySpec, apply_draws, default_vary, draw_overrides, load_vary, parse_vary
+from oceanboat.rendering import annotations as an
+from oceanboat.rendering.annotations import encode_mask, mask_bbox
+from oceanboat.rendering.outputs import atomic_write, atomic_write_bytes, save_exr, save_png
 from oceanboat.rendering.progress import progress_bar
+from oceanboat.rendering.renderer import Renderer
 from oceanboat.scene.errors import OceanboatError, ParameterError
+from oceanboat.scene.model import Scene, default_scene, portable_dict, scene_from_dict
+from oceanboat.scene.params import check_count
+from oceanboat.sky.sun import scene_sun_position
 
 #: Version of the file layout and label schema (part of the dataset key).
 FORMAT_VERSION = 1
@@ -95,7 +106,6 @@ def render_seed(seed: int, index: int) -> int:
 
 def image_scene(base, spec, seed: int, index: int):
     """(scene, draws) of image ``index``: ``base`` with its draws applied and validated."""
-    from oceanboat.jobs.vary import apply_draws, draw_overrides
 
     draws = draw_overrides(spec, base, seed, index)
     return apply_draws(base, draws), draws
@@ -103,7 +113,6 @@ def image_scene(base, spec, seed: int, index: int):
 
 def dataset_key(base, spec, seed: int, exr: bool) -> str:
     """A digest of everything that decides the images (the count left out: more images extend a set)."""
-    from oceanboat.scene.model import portable_dict
 
     text = json.dumps({"scene": portable_dict(base), "vary": spec.to_dict(), "seed": int(seed),
                        "exr": bool(exr), "format": FORMAT_VERSION}, sort_keys=True, default=str)
@@ -169,7 +178,6 @@ def prepared_renderer(renderer, scene):
 
     The image is then the same as from a Renderer built for ``scene``.
     """
-    from oceanboat.rendering.renderer import Renderer
 
     if renderer is None:
         return Renderer(scene)
@@ -188,7 +196,6 @@ def prepared_renderer(renderer, scene):
 
 def _conditions(scene) -> dict:
     """The sun, wind, air and sea-state figures of a scene."""
-    from oceanboat.sky.sun import scene_sun_position
 
     sun = scene_sun_position(scene).to_dict()
     result: dict[str, Any] = {"sun": {k: (v.isoformat() if hasattr(v, "isoformat") else v) for k, v in sun.items()},
@@ -223,14 +230,12 @@ def boat_scenes(scene) -> list[tuple[int, Any]]:
     The instance id is also the boat's track id: its index in the scene, the same boat in
     every frame of an animation.
     """
-    from oceanboat.boat.scene_boat import fleet_scenes
 
     return [(1, scene)] + [(i + 2, sub) for i, sub in enumerate(fleet_scenes(scene))]
 
 
 def _annotations(labels, scene, camera, image_id: int, boxes: dict) -> tuple[list[dict], list[dict]]:
     """(visible, hidden) COCO annotations of every boat in ``labels`` (``boxes``: id → its amodal box)."""
-    from oceanboat.rendering.annotations import encode_mask, mask_bbox
 
     visible, hidden = [], []
     for number, sub in boat_scenes(scene):
@@ -275,9 +280,6 @@ def render_image(pool, base, spec, seed: int, index: int, out_dir, key: str, exr
     ``pool`` is the process's :class:`RendererPool` (or None, or one Renderer); the
     pool returned is to be passed to the next call.
     """
-    from oceanboat.rendering import annotations as an
-    from oceanboat.rendering.outputs import atomic_write, atomic_write_bytes, save_exr, save_png
-    from oceanboat.scene.model import portable_dict
 
     t0 = time.perf_counter()
     scene, draws = image_scene(base, spec, seed, index)
@@ -367,7 +369,6 @@ def read_labels(path) -> dict | None:
 
 def is_complete(out_dir, index: int, key: str, size: tuple[int, int], exr: bool) -> bool:
     """Whether image ``index`` is complete in ``out_dir``: its label file names ``key`` and its files are whole."""
-    from oceanboat.jobs.frames import is_complete_frame
 
     paths = file_paths(out_dir, index, exr)
     record = read_labels(paths["labels"])
@@ -392,7 +393,6 @@ def _remove_temporaries(out_dir: Path) -> None:
 
 def build_coco(out_dir, n: int, exr: bool = True) -> dict:
     """The COCO instances of images 0 … n−1 from their label files (all must be complete)."""
-    from oceanboat.rendering import annotations as an
 
     images, annotations, hidden = [], [], []
     for index in range(n):
@@ -410,9 +410,6 @@ def build_coco(out_dir, n: int, exr: bool = True) -> dict:
 
 def manifest(base, spec, seed: int, n: int, key: str, exr: bool) -> dict:
     """``manifest.json``: what each file is, the conventions, and how the set was made."""
-    from oceanboat import __version__
-    from oceanboat.rendering import annotations as an
-    from oceanboat.scene.model import portable_dict
 
     files = {
         "images/NNNNNN.png": "the picture: 8-bit sRGB through the scene's exposure and view",
@@ -452,7 +449,6 @@ def manifest(base, spec, seed: int, n: int, key: str, exr: bool) -> dict:
 
 
 def _resolve_vary(vary, base):
-    from oceanboat.jobs.vary import VarySpec, default_vary, load_vary, parse_vary
 
     if vary is None:
         return default_vary(base)
@@ -508,9 +504,6 @@ def dataset(scene=None, n: int = 10, out_dir="dataset", *, seed: int = 0, vary=N
     OceanboatError
         ``dataset_exists``, ``not_a_folder``, ``folder_locked``, ``dask_unreachable``.
     """
-    from oceanboat.jobs.frames import FolderLock
-    from oceanboat.scene.model import Scene, default_scene, scene_from_dict
-    from oceanboat.scene.params import check_count
 
     if scene is None:
         scene = default_scene()
@@ -539,7 +532,6 @@ def dataset(scene=None, n: int = 10, out_dir="dataset", *, seed: int = 0, vary=N
 
 def _dataset_locked(base, spec, seed, n, out_dir: Path, key, *, exr, resume, overwrite, dask, workers,
                     progress) -> DatasetResult:
-    from oceanboat.rendering.outputs import atomic_write_bytes
 
     _remove_temporaries(out_dir)
     size = (base.render.width, base.render.height)

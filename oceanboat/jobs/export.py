@@ -73,12 +73,18 @@ from pathlib import Path
 
 import numpy as np
 
+from oceanboat._version import __version__
+from oceanboat.boat.mount import world_scene
+from oceanboat.boat.scene_boat import fleet_scenes
+from oceanboat.jobs.frames import FolderLock
 from oceanboat.rendering import mitsuba_scene as ms
 from oceanboat.rendering import outputs
 from oceanboat.rendering.progress import progress_bar
+from oceanboat.rendering.renderer import _check_scene
+from oceanboat.rendering.runtime import load_mitsuba
 from oceanboat.rendering.sampling import multijitter_round_up
 from oceanboat.scene.errors import ParameterError
-from oceanboat.scene.model import Scene
+from oceanboat.scene.model import Scene, portable_dict
 from oceanboat.sea import flat_mesh as sea_mesh
 from oceanboat.sea.noise import octave_lattices, octave_noise
 from oceanboat.sea.water import FADE_END, FADE_START, MIN_COS, octave_drift
@@ -467,9 +473,6 @@ def export_scene(scene: Scene, out_dir: str | Path, *, water_map: str = "normalm
     import os
     import tempfile
 
-    from oceanboat.boat.mount import world_scene
-    from oceanboat.jobs.frames import FolderLock
-    from oceanboat.rendering.renderer import _check_scene
 
     _check_scene(scene)
     scene = world_scene(scene)  # a camera riding the boat or a buoy, in the world frame
@@ -566,7 +569,6 @@ def _export_into(scene: Scene, out_dir: str | Path, *, water_map: str = "normalm
 
 def _export_steps(scene: Scene, out: Path, water_map: str, step) -> Path:
     """:func:`_export_into`'s work: the sky, the water, the boat, the XML (``step()`` after each)."""
-    from oceanboat.rendering.runtime import load_mitsuba
 
     mi = load_mitsuba(scene.render.variant)
     light = ms.lighting(scene, mi)
@@ -591,7 +593,6 @@ def _export_steps(scene: Scene, out: Path, water_map: str, step) -> Path:
     step()
 
     _boat_xml(root, mi, scene, out, "boat_")
-    from oceanboat.boat.scene_boat import fleet_scenes
 
     for index, sub in enumerate(fleet_scenes(scene)):  # a fleet's boats as plain meshes, world frame
         _boat_xml(root, mi, sub, out, f"boat{ms.fleet_instance_id(index)}_")
@@ -637,8 +638,6 @@ def _write_manifest(out: Path, scene: Scene) -> None:
     """``manifest.json`` (what each file is, the scene and its seed) and ``render.sh``."""
     import json
 
-    from oceanboat._version import __version__
-    from oceanboat.scene.model import portable_dict
 
     files = {"scene.xml": "the Mitsuba 3 scene (stock plugins only; paths relative)",
              "sky.exr": "the baked environment: sky above the horizon, deep water below",

@@ -16,7 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
+from oceanboat._version import __version__
+from oceanboat.rendering.outputs import atomic_write_bytes, save_png
 from oceanboat.scene.errors import OceanboatError
+from oceanboat.scene.model import portable_dict
 
 #: Least number of digits in frame file names (more when the count needs them).
 MIN_DIGITS = 4
@@ -123,9 +126,6 @@ def write_manifest(out_dir, scene, key: str) -> Path:
     """
     import json
 
-    from oceanboat._version import __version__
-    from oceanboat.rendering.outputs import atomic_write_bytes
-    from oceanboat.scene.model import portable_dict
 
     a = scene.animation
     digits = frame_digits(a.frames)
@@ -219,7 +219,6 @@ def write_frame(out_dir, index: int, n_frames: int, radiance: np.ndarray,
 
     ``key`` (:func:`scene_key`) goes into the PNG's text, for ``resume``.
     """
-    from oceanboat.rendering.outputs import save_png
 
     return save_png(frame_path(out_dir, index, "png", frame_digits(n_frames)), radiance, exposure,
                     compress_level=1, text={SCENE_KEY: key} if key else None)

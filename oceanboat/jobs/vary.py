@@ -77,8 +77,9 @@ from typing import Any
 
 import numpy as np
 
+from oceanboat.rendering.mitsuba_scene import camera_frame
 from oceanboat.scene.errors import NO_VALUE, ParameterError
-from oceanboat.scene.model import MAX_FLEET
+from oceanboat.scene.model import MAX_FLEET, Scene, _renamed, _unknown_key, apply_overrides, read_scene_file
 from oceanboat.scene.params import Param, check_value, plain_value
 
 #: Distributions and their fields (required, optional).
@@ -166,7 +167,6 @@ def parameter_spec(name: str) -> Param:
     ParameterError
         ``unknown_key`` (with a suggestion) for a name that is not a parameter.
     """
-    from oceanboat.scene.model import Scene, _renamed, _unknown_key
 
     if name in DERIVED:
         return DERIVED[name]
@@ -243,7 +243,6 @@ def _check_distribution(name: str, table: Any, base) -> Distribution:
         raise ParameterError(f"{name}.dist", dist, "choice", choices=", ".join(DISTRIBUTIONS))
     required, optional = DISTRIBUTIONS[dist]
     allowed = ["dist", *required, *optional]
-    from oceanboat.scene.model import _unknown_key
 
     for key in table:
         if key not in allowed:
@@ -380,7 +379,6 @@ def _flatten(table: dict, prefix: str) -> dict[str, Any]:
 
 def load_vary(path: str | Path, base=None) -> VarySpec:
     """Read and validate a vary file (TOML; the same file checks as a scene file)."""
-    from oceanboat.scene.model import read_scene_file
 
     return parse_vary(read_scene_file(path), base)
 
@@ -504,7 +502,6 @@ def _draw(d: Distribution, rng: np.random.Generator, base_value: Any) -> Any:
 
 
 def _view_frame(scene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    from oceanboat.rendering.mitsuba_scene import camera_frame
 
     return camera_frame(scene)
 
@@ -632,7 +629,6 @@ def _place_boats(scene, draws: dict[str, Any], tables: list[dict] | None) -> dic
 
 def apply_draws(base, draws: dict[str, Any]):
     """``base`` with the drawn overrides applied and validated (a ParameterError names the parameter)."""
-    from oceanboat.scene.model import apply_overrides
 
     def plain(name: str) -> bool:
         head, _, leaf = name.partition(".")

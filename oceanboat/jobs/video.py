@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from oceanboat.rendering.outputs import atomic_write
 from oceanboat.scene.errors import OceanboatError, ParameterError
 
 #: Video file types :func:`write_video` writes.
@@ -96,7 +97,6 @@ def write_video(frame_paths, path, fps: float) -> Path:
     """
     from PIL import Image
 
-    from oceanboat.rendering.outputs import atomic_write
 
     frame_paths = [Path(p) for p in frame_paths]
     path = check_video_path(path, fps)

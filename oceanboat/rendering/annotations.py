@@ -31,6 +31,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from oceanboat.boat.mount import world_scene
+from oceanboat.boat.scene_boat import boat_parts
+from oceanboat.rendering.mitsuba_scene import boat_shapes, camera_frame, fleet_groups, fleet_instance_id
+from oceanboat.sea.mesh import EARTH_RADIUS, earth_drop, horizon_dip
+
 #: Semantic mask values (LaRS: 0 ignore, 1 obstacle, 2 water, 3 sky); the boats are obstacles.
 SEMANTIC_CLASSES = {0: "ignore", 1: "obstacle", 2: "water", 3: "sky"}
 IGNORE, OBSTACLE, WATER, SKY = 0, 1, 2, 3
@@ -99,8 +104,6 @@ class CameraModel:
 
 def camera_model(scene) -> CameraModel:
     """The :class:`CameraModel` of a validated scene (``camera`` and ``render`` size)."""
-    from oceanboat.boat.mount import world_scene
-    from oceanboat.rendering.mitsuba_scene import camera_frame
 
     scene = world_scene(scene)  # a camera riding the boat or a buoy, as the Renderer places it
     left, up, forward = camera_frame(scene)
@@ -424,7 +427,6 @@ def _mean_sea_level(p, scene, mi):
     """y [m] of the mean sea level under world points ``p``: the round Earth's r²/2R drop from the camera's foot."""
     import drjit as dr
 
-    from oceanboat.sea.mesh import EARTH_RADIUS
 
     cx, cz = (dr.opaque(mi.Float, float(c)) for c in (scene.camera.position[0], scene.camera.position[2]))
     r2 = (p.x - cx) ** 2 + (p.z - cz) ** 2
@@ -433,7 +435,6 @@ def _mean_sea_level(p, scene, mi):
 
 def sea_is_round(renderer) -> bool:
     """Whether the loaded sea mesh follows the Earth's curvature (its far vertices lie r²/2R down)."""
-    from oceanboat.sea.mesh import earth_drop
 
     key = "water.vertex_positions"
     if key not in renderer.params:
@@ -452,14 +453,12 @@ def sea_horizon_dip(camera_height: float, round_sea: bool) -> float:
     (oceanboat's flat sea plane ends at least 10⁵ camera heights away: its edge lies
     under 10⁻⁵ rad below the horizontal.)
     """
-    from oceanboat.sea.mesh import horizon_dip
 
     return horizon_dip(camera_height) if round_sea else 0.0
 
 
 def boat_boxes(scene, camera: CameraModel) -> tuple[list[float] | None, list[float] | None]:
     """(:func:`amodal_box` of the boat above the sea, of the whole boat), building its meshes once."""
-    from oceanboat.rendering.mitsuba_scene import boat_shapes
 
     shapes = boat_shapes(scene)
     return (_box(boat_vertices(scene, True, shapes), camera), _box(boat_vertices(scene, False, shapes), camera))
@@ -471,8 +470,6 @@ def loaded_boat_boxes(renderer, camera: CameraModel) -> dict[int, tuple[list[flo
 
     A fleet boat's are its shapegroup's meshes placed by its instance's ``to_world``.
     """
-    from oceanboat.boat.scene_boat import boat_parts
-    from oceanboat.rendering.mitsuba_scene import fleet_groups, fleet_instance_id
 
     params, scene = renderer.params, renderer.scene
 
@@ -511,7 +508,6 @@ def boat_vertices(scene, above_sea: bool = True, shapes=None) -> np.ndarray:
     the meshes' edges cross it, so their convex hull holds the boat's part
     above the sea (near the boat, the sea's mean level is y = 0 to r²/2R).
     """
-    from oceanboat.rendering.mitsuba_scene import boat_shapes
 
     parts = []
     for mesh in (boat_shapes(scene) if shapes is None else shapes).values():

@@ -30,6 +30,8 @@ import os
 import tempfile
 from dataclasses import dataclass
 
+from oceanboat.scene.errors import OceanboatError, ParameterError
+
 #: Most samples traced at once (one Dr.Jit wavefront, about 0.2 GB of state at
 #: :data:`LANE_BYTES`); the bands of a picture follow from it and the picture's size alone.
 MAX_LANES = 1 << 23
@@ -126,7 +128,6 @@ def gigabytes(count: int) -> str:
 
 def check(render) -> MemoryPlan:
     """The plan of a render, or :class:`~oceanboat.scene.errors.ParameterError` if none fits the bound."""
-    from oceanboat.scene.errors import ParameterError
 
     result = plan(render)
     if not result.fits:
@@ -148,7 +149,6 @@ def picture_array(shape: tuple[int, ...], on_disk: bool):
 
     if not on_disk:
         return np.empty(shape, dtype=np.float32)
-    from oceanboat.scene.errors import OceanboatError
 
     size = math.prod(shape) * 4
     folder = scratch_folder()

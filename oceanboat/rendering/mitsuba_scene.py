@@ -22,11 +22,19 @@ from types import ModuleType
 
 import numpy as np
 
+from oceanboat.boat.materials import material_bsdf_dict, stock_bsdf_dict
+from oceanboat.boat.meshes import boat_meshes as build
+from oceanboat.boat.meshes import build_boat, mitsuba_texcoords, placement
+from oceanboat.boat.pose import boat_pose
 from oceanboat.rendering.jit_buffers import opaque
 from oceanboat.rendering.sampling import multijitter_counts
 from oceanboat.scene.model import Scene
 from oceanboat.sea import flat_mesh as sea_mesh
+from oceanboat.sea import surface
+from oceanboat.sea.water import water_bsdf_dict
+from oceanboat.sea.waterline import dry_cockpits
 from oceanboat.sky import envmap as skymod
+from oceanboat.sky.atmosphere import extinction_per_metre
 from oceanboat.sky.lighting import (  # noqa: F401 (the translation's inputs, re-exported)
     Lighting,
     lighting,
@@ -48,6 +56,7 @@ from oceanboat.boat.scene_boat import (  # noqa: E402, F401
     boat_draft,
     boat_export_meshes,
     boat_parts,
+    fleet_scenes,
     mesh_model,
 )
 from oceanboat.boat.scene_boat import boom_angle as _boom_angle  # noqa: E402
@@ -125,7 +134,6 @@ def water_vertex_positions(scene: Scene) -> np.ndarray:
 
 def _spectral_sea(scene: Scene):
     """The scene's ocean and its :class:`~oceanboat.sea.surface.SeaFrame` at ``water.time``."""
-    from oceanboat.sea import surface
 
     ocean = surface.ocean_for(scene)
     frame = surface.sea_frame(ocean, scene.camera.position, scene.water.time,
@@ -135,14 +143,12 @@ def _spectral_sea(scene: Scene):
 
         for track in tracks_for(scene):  # every sailing boat of the fleet leaves its wake
             frame = with_wake(frame, scene.water.time, track, foam=scene.water.foam)
-    from oceanboat.sea.waterline import dry_cockpits
 
     return ocean, dry_cockpits(frame, scene)  # no sea in an open cockpit well
 
 
 def spectral_water_bsdf(mi: ModuleType, scene: Scene, ocean, frame) -> dict:
     """The ``spectral_water`` BSDF dict of the scene's spectral sea."""
-    from oceanboat.sea import surface
 
     result = {"type": "spectral_water",
               "color": {"type": "rgb", "value": [float(c) for c in scene.water.color]},
@@ -171,7 +177,6 @@ def spectral_water_mesh(mi: ModuleType, scene: Scene):
 
 def _update_spectral_water(params, old: Scene, new: Scene, mi: ModuleType) -> None:
     """Rewrite the spectral sea's mesh and textures in place for ``new``."""
-    from oceanboat.sea import surface
 
     def watched(s):  # the boats' place and pose shape the sea too: the wake, the dry cockpit wells
         return ((s.water, s.wind, s.camera.position, s.camera.fov, s.sun.rotation, s.boat, s.fleet)
@@ -217,7 +222,6 @@ def water_mesh(mi: ModuleType, scene: Scene):
 
 def water_bsdf(scene: Scene) -> dict:
     """The water's BSDF dict (``perlin_water``)."""
-    from oceanboat.sea.water import water_bsdf_dict
 
     w = scene.water
     pixel_angle = math.radians(scene.camera.fov) / scene.render.width
@@ -247,7 +251,6 @@ def boat_attitude(scene: Scene) -> dict:
     """Heel, pitch and heave of the boat on the spectral sea (:mod:`oceanboat.boat.pose`); {} on the noise water."""
     if scene.water.model != "spectral":
         return {}
-    from oceanboat.boat.pose import boat_pose
 
     pose = boat_pose(scene)
     return {"heel_deg": pose.total_heel, "pitch_deg": pose.pitch, "heave": pose.position[1]}
@@ -255,7 +258,6 @@ def boat_attitude(scene: Scene) -> dict:
 
 def boat_placement(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
     """(R, t) of the boat frame in the world frame for the scene's boat (:func:`oceanboat.boat.meshes.placement`)."""
-    from oceanboat.boat.meshes import placement
 
     b = scene.boat
     return placement(tuple(b.position), b.heading, boat_draft(scene), scene.sun.rotation,
@@ -277,7 +279,6 @@ def boat_meshes(scene: Scene):
         return sloop_meshes(b.sloop, position_xz=tuple(b.position), heading_deg=b.heading,
                             draft=boat_draft(scene), boom_angle_deg=_boom_angle(scene),
                             rotation_deg=scene.sun.rotation, **attitude)
-    from oceanboat.boat.meshes import boat_meshes as build
 
     return build(boat_dimensions(scene), position_xz=tuple(b.position), heading_deg=b.heading,
                  draft=b.draft, mass_kg=b.mass, boom_angle_deg=_boom_angle(scene),
@@ -311,7 +312,6 @@ def boat_frame_shapes(scene: Scene) -> dict:
         from oceanboat.boat.sloop import build_sloop, render_shapes
 
         return render_shapes(build_sloop(b.sloop, _boom_angle(scene)))
-    from oceanboat.boat.meshes import build_boat
 
     return build_boat(boat_dimensions(scene).check(), _boom_angle(scene)).as_dict()
 
@@ -322,7 +322,6 @@ def boat_bsdfs(scene: Scene, *, stock_only: bool = False) -> dict[str, dict]:
     ``stock_only``: only stock Mitsuba plugins (the sloop's sails as
     ``principledthin``), for ``oceanboat export``.
     """
-    from oceanboat.boat.materials import material_bsdf_dict, stock_bsdf_dict
 
     b = scene.boat
     if b.model == "mesh":
@@ -351,7 +350,6 @@ def boat_bsdfs(scene: Scene, *, stock_only: bool = False) -> dict[str, dict]:
 
 def mesh_buffers(mesh) -> dict[str, np.ndarray]:
     """Flat float32/uint32 buffers of a trimesh mesh, as ``mi.Mesh`` parameters want."""
-    from oceanboat.boat.meshes import mitsuba_texcoords
 
     return {
         "vertex_positions": np.asarray(mesh.vertices, dtype=np.float32).ravel(),
@@ -387,7 +385,6 @@ def path_media(scene: Scene) -> dict[str, float]:
 
 def has_absorbing_media(scene: Scene) -> bool:
     """Whether the boat or a fleet entry gets an absorbing medium (:func:`path_media`)."""
-    from oceanboat.boat.scene_boat import fleet_scenes
 
     return bool(path_media(scene)) or any(path_media(sub) for sub in fleet_scenes(scene))
 
@@ -438,7 +435,6 @@ def integrator_dict(scene: Scene, light: Lighting) -> dict:
 
 def air_extinction(scene: Scene) -> float:
     """Koschmieder β = 3.912 / V [m⁻¹] when aerial perspective is on, else 0."""
-    from oceanboat.sky.atmosphere import extinction_per_metre
 
     a = scene.atmosphere
     return extinction_per_metre(a.visibility) if a.aerial_perspective else 0.0
@@ -497,7 +493,6 @@ def fleet_groups(scene: Scene) -> list[tuple[Scene, list[int]]]:
 def _fleet_keys(scene: Scene) -> list[tuple]:
     import dataclasses
 
-    from oceanboat.boat.scene_boat import fleet_scenes
 
     groups: dict = {}
     for index, sub in enumerate(fleet_scenes(scene)):
@@ -521,7 +516,6 @@ def _instance_transform(mi: ModuleType, sub: Scene):
 
 def fleet_dict(mi: ModuleType, scene: Scene) -> dict:
     """Scene-dict entries of the fleet: ``fleet_group{k}`` shapegroups, ``boat{id}`` instances."""
-    from oceanboat.boat.scene_boat import fleet_scenes
 
     subs = fleet_scenes(scene)
     result: dict = {}
@@ -555,7 +549,6 @@ def settle_fleet(params, scene: Scene) -> None:
 
 def _update_fleet(params, old: Scene, new: Scene, mi: ModuleType) -> None:
     """Move the fleet's instances to ``new``'s poses (its shapegroups must stay as they are)."""
-    from oceanboat.boat.scene_boat import fleet_scenes
 
     before, after = _fleet_keys(old), _fleet_keys(new)
     if [members for *_, members in before] != [members for *_, members in after]:

@@ -29,7 +29,10 @@ from typing import Any
 
 import tomli_w
 
+from oceanboat.boat import mesh_boat, sloop
+from oceanboat.boat.meshes import BoatDimensions, dimension_problems
 from oceanboat.rendering import memory
+from oceanboat.rendering.outputs import atomic_write_bytes
 from oceanboat.scene.errors import NO_VALUE, ParameterError, SceneFileError
 from oceanboat.scene.params import Param, check_value, param, plain_value, to_toml_value
 
@@ -596,7 +599,6 @@ def _check_boat(b: Boat) -> None:
 
 def _check_mesh_boat(b: Boat) -> None:
     """``boat.mesh`` given and a readable boat; a draft below its top; a mass it floats."""
-    from oceanboat.boat import mesh_boat
 
     if b.mesh is None:
         raise ParameterError("boat.mesh", NO_VALUE, "mesh_needed")
@@ -619,7 +621,6 @@ def _renamed(error: ParameterError, prefix: str) -> ParameterError:
 
 
 def _seed_dimensions(b: Boat):
-    from oceanboat.boat.meshes import BoatDimensions
 
     return BoatDimensions(length=b.length, width=b.width, board_height=b.board_height,
                           nose_length=b.nose_length, mast_height=b.mast_height,
@@ -637,7 +638,6 @@ def _check_seed_boat(b: Boat) -> None:
 
     Checked for either model, as today: the seed keys keep values a hull can be built from.
     """
-    from oceanboat.boat.meshes import dimension_problems
 
     sizes = {name: getattr(b, name) for name in ("length", "width", "board_height", "nose_length",
                                                    "mast_height", "sail_width", "sail_height")}
@@ -664,7 +664,6 @@ def _table_range(cls: type, name: str) -> tuple[float, float]:
 
 def _check_sloop(b: Boat) -> None:
     """The sloop's relations: beam 0.2–0.5 × length, rocker below the sheer, a mass it floats."""
-    from oceanboat.boat import sloop
 
     p = b.sloop
     low, high = 0.2 * p.length, 0.5 * p.length
@@ -951,7 +950,6 @@ def portable_dict(scene: Scene) -> dict:
 
 def save_scene(scene: Scene, path: str | Path) -> None:
     """Write ``scene`` as TOML (atomically: a failed write leaves no file)."""
-    from oceanboat.rendering.outputs import atomic_write_bytes
 
     atomic_write_bytes(Path(path), tomli_w.dumps(scene.to_dict()).encode("utf-8"))
 

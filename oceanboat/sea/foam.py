@@ -72,6 +72,7 @@ import math
 
 import numpy as np
 
+from oceanboat.sea.spectrum import wind_at_height
 from oceanboat.sea.waves import bilinear
 
 #: Monahan & O'Muircheartaigh (1980): W = MONAHAN_A · U₁₀^MONAHAN_B (a fraction).
@@ -104,7 +105,6 @@ def monahan_fraction(u10) -> np.ndarray:
 
 def u10_of(ocean) -> float:
     """U₁₀ [m/s] of the ocean's wind (given at 12.5 m)."""
-    from oceanboat.sea.spectrum import wind_at_height
 
     speed = ocean.state.wind_speed
     return wind_at_height(speed, WIND_HEIGHT, 10.0) if speed > 0 else 0.0

@@ -50,6 +50,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from oceanboat.boat.pose import boat_pose, hull_particulars
+from oceanboat.boat.scene_boat import fleet_scenes
+from oceanboat.scene.frame import compass_to_world
+
 #: Gravity [m s⁻²].
 G = 9.81
 #: Far behind, the waves decay over this many waterline lengths (e-folding).
@@ -133,8 +137,6 @@ def track_for(scene, t: float | None = None) -> Track:
     heading turned by the leeway; the boat is taken to have always sailed
     (``start`` −inf), so every frame of an animation sees a developed wake.
     """
-    from oceanboat.boat.pose import boat_pose, hull_particulars
-    from oceanboat.scene.frame import compass_to_world
 
     pose = boat_pose(scene, t)
     hull = hull_particulars(scene)
@@ -303,7 +305,6 @@ def with_wake(frame, t: float, track: Track, foam: bool = True):
 
 def tracks_for(scene, t: float | None = None) -> list[Track]:
     """Every boat of the scene as a :class:`Track`: the ``boat`` group, then each ``[[fleet]]`` entry."""
-    from oceanboat.boat.scene_boat import fleet_scenes
 
     return [track_for(scene, t), *(track_for(sub, t) for sub in fleet_scenes(scene))]
 

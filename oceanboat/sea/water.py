@@ -30,6 +30,9 @@ import math
 
 import numpy as np
 
+from oceanboat.sea import noise
+from oceanboat.sea.noise import octave_jitter_deg
+
 #: Cox & Munk (1954) isotropic fit: σ² = CM_ISOTROPIC[0] + CM_ISOTROPIC[1]·v.
 CM_ISOTROPIC = (0.003, 5.12e-3)
 #: Cox & Munk upwind fit: σu² = CM_UPWIND[0] + CM_UPWIND[1]·v.
@@ -93,7 +96,6 @@ def wind_stretch(wind_speed: float, *, octaves: int = 1, persistence: float = 0.
     octave's share of slope variance) and B = 1 − A, the measured ratio is
     (A r + B)/(B r + A) for r = ku²/kc², solved here for r.
     """
-    from oceanboat.sea.noise import octave_jitter_deg
 
     v = max(float(wind_speed), ANISOTROPY_MIN_WIND)
     q = float(cox_munk_upwind(v)) / float(cox_munk_crosswind(v))
@@ -109,7 +111,6 @@ def wind_stretch(wind_speed: float, *, octaves: int = 1, persistence: float = 0.
 def measure_unit_slope_variance(kind: str, smoothing: bool, samples: int = 2_000_000,
                                 extent: float = 3000.0, seed: int = 1) -> float:
     """Re-measure E|∇n|² of one octave on the unit lattice (for :data:`UNIT_SLOPE_VARIANCE`)."""
-    from oceanboat.sea import noise
 
     rng = np.random.default_rng(seed)
     x = rng.uniform(-extent, extent, samples)

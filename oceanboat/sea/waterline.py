@@ -26,6 +26,12 @@ import functools
 
 import numpy as np
 
+from oceanboat.boat import sloop
+from oceanboat.boat.mount import waterline_frame
+from oceanboat.boat.pose import boat_pose
+from oceanboat.boat.scene_boat import boat_export_meshes, fleet_scenes
+from oceanboat.scene.model import Scene
+
 #: The sea inside a cockpit well is put this far [m] below the sole: inside the hull's solid.
 SOLE_CLEARANCE = 0.05
 
@@ -55,9 +61,6 @@ class Well:
 
 @functools.lru_cache(maxsize=8)
 def _sloop_well(boat) -> Well:
-    from oceanboat.boat import sloop
-    from oceanboat.boat.scene_boat import boat_export_meshes
-    from oceanboat.scene.model import Scene
 
     p = boat.sloop
     L = p.length
@@ -112,9 +115,6 @@ def dry_well(positions: np.ndarray, faces: np.ndarray, well: Well, rot: np.ndarr
 
 def dry_cockpits(frame, scene):
     """``frame`` (:class:`oceanboat.sea.surface.SeaFrame`) with no sea in the cockpit wells of the scene's boats."""
-    from oceanboat.boat.mount import waterline_frame
-    from oceanboat.boat.pose import boat_pose
-    from oceanboat.boat.scene_boat import fleet_scenes
 
     positions = frame.positions
     for boat_scene in (scene, *fleet_scenes(scene)):

@@ -15,9 +15,13 @@ from types import ModuleType
 import numpy as np
 
 from oceanboat.scene.model import Scene
+from oceanboat.sky import atmosphere as air
 from oceanboat.sky import bake as sky_bake
 from oceanboat.sky import envmap as skymod
+from oceanboat.sky import twilight
+from oceanboat.sky.atmosphere import turbidity_from_visibility
 from oceanboat.sky.sun import scene_sun_position as sun_position
+from oceanboat.sky.sun import sun_angular_radius_deg, sun_rgb_irradiance
 
 #: World directions in sunsky's frame (:func:`oceanboat.sky.bake.to_sunsky_frame`).
 _to_sunsky_frame = sky_bake.to_sunsky_frame
@@ -68,7 +72,6 @@ class Lighting:
 
 def sky_turbidity(scene: Scene) -> float:
     """``sky.turbidity``, or the turbidity that ``atmosphere.visibility`` implies."""
-    from oceanboat.sky.atmosphere import turbidity_from_visibility
 
     if scene.sky.turbidity is not None:
         return scene.sky.turbidity
@@ -145,8 +148,6 @@ def _upper_irradiance(radiance: np.ndarray) -> np.ndarray:
 def _sky_map(scene: Scene, mi: ModuleType | None, direction: np.ndarray, elevation: float,
              radius: float):
     """The sky at :func:`oceanboat.sky.envmap.sky_directions` ((N, 3)) and its irradiance on y = 0, before any fog."""
-    from oceanboat.sky import twilight
-    from oceanboat.sky.sun import sun_rgb_irradiance
 
     sky = scene.sky
     if sky.model == "sunsky" and mi is not None:
@@ -180,8 +181,6 @@ def lighting(scene: Scene, mi: ModuleType | None = None) -> Lighting:
     greys the sky and dims the sun along its slant path through
     ``atmosphere.layer_height`` (:func:`oceanboat.sky.atmosphere.fog_sky`).
     """
-    from oceanboat.sky import atmosphere as air
-    from oceanboat.sky.sun import sun_angular_radius_deg, sun_rgb_irradiance
 
     position = sun_position(scene)
     direction = np.asarray(position.direction, dtype=float)
