@@ -502,6 +502,27 @@ def boat_pose(scene, t: float | None = None) -> BoatPose:
     """
 
     t = float(scene.water.time if t is None else t)
+    # The scene's mesh, its wake, its dry cockpit and its fleet's instances all ask for the same pose:
+    # the last POSES_CACHED are kept (the sea's height function in the key: a test may swap it).
+    key = (scene, t, sea_height)
+    try:
+        pose = _POSES.get(key)
+    except TypeError:  # a scene that cannot be hashed
+        return _boat_pose(scene, t)
+    if pose is None:
+        pose = _boat_pose(scene, t)
+        _POSES[key] = pose
+        while len(_POSES) > POSES_CACHED:
+            _POSES.pop(next(iter(_POSES)), None)
+    return pose
+
+
+#: Poses :func:`boat_pose` keeps (an image's boats, a few times each).
+POSES_CACHED = 16
+_POSES: dict = {}
+
+
+def _boat_pose(scene, t: float) -> BoatPose:
     b = scene.boat
     speed, (x, z) = _boat_state(scene, t)
     boom = _boom_angle(scene)

@@ -34,7 +34,7 @@ import trimesh
 
 from oceanboat.boat import rig
 from oceanboat.boat.hull import make_mesh
-from oceanboat.boat.meshes import SEA_WATER_DENSITY, place_boat, submerged_volume
+from oceanboat.boat.meshes import SEA_WATER_DENSITY, place_boat, placement, submerged_volume
 
 #: Assert the invariants of every closed part where it is built (tests set it).
 STRICT = False
@@ -161,6 +161,10 @@ class SloopMeshes:
     mainsail: trimesh.Trimesh
     jib: trimesh.Trimesh
     regions: dict = field(default_factory=dict)
+    #: A placed (world-frame) set: (the boat-frame set it was placed from, its 3×3 rotation R:
+    #: v ↦ R v + t); None in the boat frame. :func:`render_shapes` rotates the boat frame's crease
+    #: normals instead of computing them again on the placed vertices.
+    placed_from: tuple | None = field(default=None, repr=False, compare=False)
 
     def as_dict(self) -> dict[str, trimesh.Trimesh]:
         """The parts by name, in :data:`PARTS` order."""
@@ -675,6 +679,7 @@ def _clear_fixed_parts() -> None:
     """Forget the cached fixed parts and their crease normals (tests that build under ``STRICT``)."""
     _fixed_parts_of.cache_clear()
     _FIXED_CREASES.clear()
+    _FIXED_WELDS.clear()
 
 
 _fixed_parts.cache_clear = _clear_fixed_parts
@@ -837,7 +842,15 @@ def crease_normals(mesh: trimesh.Trimesh, faces: np.ndarray | None = None,
     whole mesh decides the normals, so pieces of it meet without a seam.
     ``fans``: the mesh's :func:`vertex_fans`, when several pieces of it are made.
     """
-    verts = np.asarray(mesh.vertices)
+    src, new_faces, normals = crease_weld(mesh, faces, crease_deg, fans)
+    return make_mesh(np.asarray(mesh.vertices)[src], new_faces, normals, np.asarray(mesh.visual.uv)[src],
+                     dict(mesh.metadata))
+
+
+def crease_weld(mesh: trimesh.Trimesh, faces: np.ndarray | None = None, crease_deg: float = CREASE_DEG,
+                fans: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """What :func:`crease_normals` makes of ``mesh``: (its vertices' indices in ``mesh`` (n,), its faces
+    (m, 3) on them, their unit normals (n, 3))."""
     all_faces = np.asarray(mesh.faces)
     fn = np.asarray(mesh.face_normals)
     around, weight = vertex_fans(mesh) if fans is None else fans
@@ -854,14 +867,53 @@ def crease_normals(mesh: trimesh.Trimesh, faces: np.ndarray | None = None,
     ids = np.where(picked, nbr, 0).astype(np.float64)
     key = np.stack([sub, picked.sum(-1), ids.sum(-1), (ids**2).sum(-1)], -1).reshape(-1, 4)
     _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
-    src = sub.ravel()[first]
-    uv = np.asarray(mesh.visual.uv)[src]
-    return make_mesh(verts[src], inverse.reshape(-1, 3), normals.reshape(-1, 3)[first], uv,
-                     dict(mesh.metadata))
+    return sub.ravel()[first], inverse.reshape(-1, 3), normals.reshape(-1, 3)[first]
 
 
 #: Crease-normal meshes of the boat-frame parts that do not move with the boom (a fleet's shapegroups).
 _FIXED_CREASES: dict = {}
+#: Their welds (:func:`crease_weld`), which a placed boat's parts rotate.
+_FIXED_WELDS: dict = {}
+#: Entries each of those caches keeps.
+FIXED_CACHED = 64
+
+
+def _cached(cache: dict, key, make):
+    if key not in cache:
+        while len(cache) >= FIXED_CACHED:
+            cache.pop(next(iter(cache)))
+        cache[key] = make()
+    return cache[key]
+
+
+def _fixed_key(mesh: trimesh.Trimesh, part: str, region) -> tuple | None:
+    """The cache key of a boat-frame part that does not move with the boom; None for any other."""
+    if part != "boom" and mesh.metadata.get("frame") == "boat" and "sloop" in mesh.metadata:
+        return (tuple(sorted(mesh.metadata["sloop"].items())), part, region)
+    return None
+
+
+def _render_piece(meshes: SloopMeshes, part: str, region, fans: dict) -> trimesh.Trimesh:
+    """One piece of a render shape: the part (its faces of ``region``) with crease normals."""
+    mesh = getattr(meshes, part)
+    faces = None if region is None else np.flatnonzero(meshes.regions[part] == region)
+    key = _fixed_key(mesh, part, region)
+    if key is not None:  # in the boat frame, not moving with the boom: the same every time
+        return _cached(_FIXED_CREASES, key, lambda: crease_normals(mesh, faces))
+    if meshes.placed_from is not None:
+        source, rot = meshes.placed_from
+        bmesh = getattr(source, part)
+        key = _fixed_key(bmesh, part, region)
+        if key is not None:
+            # Placed: the boat frame's weld, its normals turned by R (the vertices are the placed ones,
+            # the same corners weld whatever the pose). Equal to computing them on the placed vertices
+            # to rounding (~1e-16, then float32).
+            src, new_faces, normals = _cached(_FIXED_WELDS, key, lambda: crease_weld(bmesh, faces))
+            return make_mesh(np.asarray(mesh.vertices)[src], new_faces, normals @ rot.T,
+                             np.asarray(mesh.visual.uv)[src], dict(mesh.metadata))
+    if part not in fans:  # a part in several shapes (the hull's finishes): its fans once
+        fans[part] = vertex_fans(mesh)
+    return crease_normals(mesh, faces, fans=fans[part])
 
 
 def render_shapes(meshes: SloopMeshes) -> dict[str, trimesh.Trimesh]:
@@ -872,27 +924,8 @@ def render_shapes(meshes: SloopMeshes) -> dict[str, trimesh.Trimesh]:
     """
     shapes, fans = {}, {}
     for shape, pieces in RENDER_SHAPES.items():
-        parts = []
-        for part, region in pieces:
-            mesh = getattr(meshes, part)
-            if part in ("mainsail", "jib"):
-                parts.append(mesh)
-                continue
-            faces = None
-            if region is not None:
-                faces = np.flatnonzero(meshes.regions[part] == region)
-            if part != "boom" and mesh.metadata.get("frame") == "boat" and "sloop" in mesh.metadata:
-                # A part that does not move with the boom, in the boat frame: the same every time.
-                key = (tuple(sorted(mesh.metadata["sloop"].items())), part, region)
-                if key not in _FIXED_CREASES:
-                    while len(_FIXED_CREASES) >= 64:
-                        _FIXED_CREASES.pop(next(iter(_FIXED_CREASES)))
-                    _FIXED_CREASES[key] = crease_normals(mesh, faces)
-                parts.append(_FIXED_CREASES[key])
-                continue
-            if part not in fans:  # a part in several shapes (the hull's finishes): its fans once
-                fans[part] = vertex_fans(mesh)
-            parts.append(crease_normals(mesh, faces, fans=fans[part]))
+        parts = [getattr(meshes, part) if part in ("mainsail", "jib") else _render_piece(meshes, part, region, fans)
+                 for part, region in pieces]
         verts = np.concatenate([m.vertices for m in parts])
         offsets = np.cumsum([0] + [len(m.vertices) for m in parts[:-1]])
         faces = np.concatenate([m.faces + o for m, o in zip(parts, offsets, strict=True)])
@@ -927,5 +960,8 @@ def sloop_meshes(p, *, position_xz=(0.0, 0.0), heading_deg: float = 0.0,
     depth = draft if draft is not None else floating_draft(
         p, float(p.mass if mass_kg is None else mass_kg))
     meshes = build_sloop(p, boom_angle_deg)
-    return place_boat(meshes, position_xz, heading_deg, depth, rotation_deg, heel_deg=heel_deg,
-                      pitch_deg=pitch_deg, heave=heave)
+    placed = place_boat(meshes, position_xz, heading_deg, depth, rotation_deg, heel_deg=heel_deg,
+                        pitch_deg=pitch_deg, heave=heave)
+    rot, _ = placement(position_xz, heading_deg, depth, rotation_deg, heel_deg=heel_deg, pitch_deg=pitch_deg,
+                       heave=heave)
+    return dataclasses.replace(placed, placed_from=(meshes, rot))

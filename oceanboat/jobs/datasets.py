@@ -27,6 +27,8 @@ its own. Every boat (1 the ``boat`` group, i + 2 ``fleet[i]``) is one annotation
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import hashlib
 import json
 import math
@@ -71,7 +73,14 @@ _WORKER: dict[str, Any] = {}  # in a Dask worker process: the dataset key → it
 
 @dataclass(frozen=True)
 class ImageTiming:
-    """Wall-clock seconds of one image: scene draw and update, render, labels (ray pass), writing."""
+    """Wall-clock seconds of one image: scene draw and update, render, labels (ray pass), writing.
+
+    ``write_s`` is the time the image's call spent on writing files: its own
+    (annotations, PNGs, EXR, label file), or, with the files written in the
+    background (:func:`render_image`), the wait for the previous image's before
+    the render and the hand-over of its own. Either way the four add up to the
+    wall clock of the loop.
+    """
 
     index: int
     prepare_s: float
@@ -155,6 +164,29 @@ class RendererPool:
     def __init__(self) -> None:
         self.renderers: list = []
         self.builds = 0  # Renderers built (a new layout, or a change that cannot be made in place)
+        self._writing = None  # the Future of the image whose files the writer thread is writing
+        self._writer: ThreadPoolExecutor | None = None
+
+    def write_later(self, job) -> None:
+        """Write ``job``'s files (:func:`write_image`) in the writer thread, after the previous image's."""
+        self.finish_writes()
+        if self._writer is None:
+            self._writer = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oceanboat-dataset-writer")
+        self._writing = self._writer.submit(write_image, job)
+
+    def finish_writes(self, close: bool = False) -> None:
+        """Wait until the files handed to :meth:`write_later` are written; their error, if any, raised here.
+
+        ``close``: also end the writer thread (a later :meth:`write_later` starts another).
+        """
+        writing, self._writing = self._writing, None
+        try:
+            if writing is not None:
+                writing.result()
+        finally:
+            if close and self._writer is not None:
+                self._writer.shutdown(wait=True)
+                self._writer = None
 
     def prepared(self, scene):
         key = _layout(scene)
@@ -274,11 +306,15 @@ def _amodal_region(boxes: dict, width: int, height: int) -> list[list[float]] | 
     return region
 
 
-def render_image(pool, base, spec, seed: int, index: int, out_dir, key: str, exr: bool = True):
+def render_image(pool, base, spec, seed: int, index: int, out_dir, key: str, exr: bool = True, *,
+                 background: bool = False):
     """Render image ``index`` and write its files; (pool, ImageTiming).
 
     ``pool`` is the process's :class:`RendererPool` (or None, or one Renderer); the
-    pool returned is to be passed to the next call.
+    pool returned is to be passed to the next call. With ``background`` the files
+    are written in the pool's writer thread while the next call draws and updates
+    its scene (they are all written before that call's render starts, and by
+    :meth:`RendererPool.finish_writes`); without it they are written when this returns.
     """
 
     t0 = time.perf_counter()
@@ -290,54 +326,97 @@ def render_image(pool, base, spec, seed: int, index: int, out_dir, key: str, exr
     renderer = pool.prepared(scene)
     r_seed = render_seed(seed, index)
     t1 = time.perf_counter()
-    result = renderer.render(seed=r_seed)
+    pool.finish_writes()  # the previous image's files (their errors raised here), before the render
     t2 = time.perf_counter()
+    result = renderer.render(seed=r_seed)
+    t3 = time.perf_counter()
     camera = an.camera_model(scene)
     boxes = an.loaded_boat_boxes(renderer, camera)  # the amodal pass looks through the sea only in region
     labels = an.pixel_centre_pass(renderer, _amodal_region(boxes, scene.render.width, scene.render.height))
-    paths = file_paths(out_dir, index, exr)
+    round_sea = an.sea_is_round(renderer)
+    t4 = time.perf_counter()
+    job = ImageJob(scene, draws, seed, index, r_seed, key, exr, Path(out_dir), result, labels, camera, boxes,
+                   round_sea)
+    if background:
+        pool.write_later(job)
+    else:
+        write_image(job)
+    t5 = time.perf_counter()
+    return pool, ImageTiming(index, t1 - t0, t3 - t2, t4 - t3, (t2 - t1) + (t5 - t4))
+
+
+@dataclass(frozen=True)
+class ImageJob:
+    """What :func:`write_image` writes of one rendered image (numpy arrays only: no Mitsuba object)."""
+
+    scene: Any
+    draws: dict
+    seed: int
+    index: int
+    render_seed: int
+    key: str
+    exr: bool
+    out_dir: Path
+    result: Any  # the RenderResult
+    labels: Any  # the PixelLabels
+    camera: Any
+    boxes: dict
+    round_sea: bool
+
+
+def write_image(job: ImageJob) -> None:
+    """Write an image's files (picture, semantic mask, EXR, then its label file last), each atomically."""
+
+    index, out_dir, labels = job.index, job.out_dir, job.labels
+    paths = file_paths(out_dir, index, job.exr)
     # The EXR's compression runs in a thread (OpenEXR releases the GIL) while this one makes the
     # annotations and the PNGs; it is done before the labels file, the image's last, is written.
     writer = ThreadPoolExecutor(max_workers=1)
-    depth = writer.submit(save_exr, paths["depth"], result.image, {"depth.Y": labels.depth}) if exr else None
+    depth = (writer.submit(save_exr, paths["depth"], job.result.image, {"depth.Y": labels.depth})
+             if job.exr else None)
     writer.shutdown(wait=False)
-    round_sea = an.sea_is_round(renderer)
+    try:
+        exposure, view = job.result.display()
+        save_png(paths["image"], job.result.image, exposure, compress_level=1, view=view)
+
+        def write_semantic(tmp: Path) -> None:
+            from PIL import Image
+
+            Image.fromarray(labels.semantic, "L").save(tmp, format="PNG", compress_level=1)
+
+        atomic_write(paths["semantic"], write_semantic)
+        record = _label_record(job, paths)
+    finally:
+        if depth is not None:
+            depth.result()  # its error, if any, raised here
+    # Last: its presence says the image is complete.
+    atomic_write_bytes(paths["labels"], json.dumps(record, indent=1, default=str).encode("utf-8"))
+
+
+def _label_record(job: ImageJob, paths: dict) -> dict:
+    """The label file's record of an image (``labels/NNNNNN.json``)."""
+
+    scene, camera = job.scene, job.camera
     height = float(scene.camera.position[1])
-    horizon = an.horizon_line(camera, an.sea_horizon_dip(height, round_sea))
-    image_id = index + 1
-    visible, hidden = _annotations(labels, scene, camera, image_id, boxes)
-    rel = {kind: path.relative_to(out_dir).as_posix() for kind, path in paths.items()}
+    horizon = an.horizon_line(camera, an.sea_horizon_dip(height, job.round_sea))
+    image_id = job.index + 1
+    visible, hidden = _annotations(job.labels, scene, camera, image_id, job.boxes)
+    rel = {kind: path.relative_to(job.out_dir).as_posix() for kind, path in paths.items()}
     w, h = scene.render.width, scene.render.height
-    record = {
-        "key": key, "index": index, "seed": int(seed), "render_seed": r_seed,
+    return {
+        "key": job.key, "index": job.index, "seed": int(job.seed), "render_seed": job.render_seed,
         "image": {"id": image_id, "file_name": rel["image"], "width": w, "height": h,
-                  "semantic_file": rel["semantic"], **({"depth_file": rel["depth"]} if exr else {})},
+                  "semantic_file": rel["semantic"], **({"depth_file": rel["depth"]} if job.exr else {})},
         "annotations": visible, "hidden_annotations": hidden,
         "horizon": horizon,
         "horizon_round_earth": an.horizon_line(camera, an.sea_horizon_dip(height, True)),
-        "sea_surface": "round Earth" if round_sea else "flat plane",
+        "sea_surface": "round Earth" if job.round_sea else "flat plane",
         "camera": {**camera.to_dict(), "fov_deg": scene.camera.fov, "height_m": height},
         "conditions": _conditions(scene),
-        "draws": {k: (v.isoformat() if hasattr(v, "isoformat") else v) for k, v in draws.items()},
+        "draws": {k: (v.isoformat() if hasattr(v, "isoformat") else v) for k, v in job.draws.items()},
         "scene": portable_dict(scene),
-        "files": rel, "nonfinite_pixels": result.nonfinite_pixels,
+        "files": rel, "nonfinite_pixels": job.result.nonfinite_pixels,
     }
-    t3 = time.perf_counter()
-    exposure, view = result.display()
-    save_png(paths["image"], result.image, exposure, compress_level=1, view=view)
-
-    def write_semantic(tmp: Path) -> None:
-        from PIL import Image
-
-        Image.fromarray(labels.semantic, "L").save(tmp, format="PNG", compress_level=1)
-
-    atomic_write(paths["semantic"], write_semantic)
-    if depth is not None:
-        depth.result()  # its error, if any, raised here
-    # Last: its presence says the image is complete.
-    atomic_write_bytes(paths["labels"], json.dumps(record, indent=1, default=str).encode("utf-8"))
-    t4 = time.perf_counter()
-    return pool, ImageTiming(index, t1 - t0, t2 - t1, t3 - t2, t4 - t3)
 
 
 def _image_task(base, spec, seed: int, index: int, out_dir: str, key: str, exr: bool) -> ImageTiming:
@@ -565,14 +644,23 @@ def _dataset_locked(base, spec, seed, n, out_dir: Path, key, *, exr, resume, ove
         pool = RendererPool()
         with progress_bar(n, unit="image", desc="oceanboat dataset", enabled=progress,
                               initial=len(kept)) as bar:
-            for index in pending:
-                start = time.perf_counter()
-                if not pool.renderers:
-                    pool.prepared(image_scene(base, spec, seed, index)[0])
-                    build_s = time.perf_counter() - start
-                pool, timing = render_image(pool, base, spec, seed, index, out_dir, key, exr)
-                timings.append(timing)
-                bar.update(1)
+            try:
+                for index in pending:
+                    start = time.perf_counter()
+                    if not pool.renderers:
+                        pool.prepared(image_scene(base, spec, seed, index)[0])
+                        build_s = time.perf_counter() - start
+                    # Each image's files are written while the next one's scene is drawn and updated.
+                    pool, timing = render_image(pool, base, spec, seed, index, out_dir, key, exr, background=True)
+                    timings.append(timing)
+                    bar.update(1)
+            except BaseException:
+                with contextlib.suppress(Exception):  # the loop's error is the one raised
+                    pool.finish_writes(close=True)
+                raise
+            start = time.perf_counter()
+            pool.finish_writes(close=True)  # the last image's files: the wait counts as its writing
+            timings[-1] = dataclasses.replace(timings[-1], write_s=timings[-1].write_s + time.perf_counter() - start)
     coco = build_coco(out_dir, n, exr)
     instances = out_dir / "instances.json"
     atomic_write_bytes(instances, json.dumps(coco, default=str).encode("utf-8"))

@@ -74,15 +74,31 @@ def _sloop_well(boat) -> Well:
 
 
 def cockpit_well(scene) -> Well | None:
-    """The :class:`Well` of the scene's boat (a sloop), None for a boat without one."""
+    """The :class:`Well` of the scene's boat (a sloop), None for a boat without one.
+
+    Cached per hull: where the boat is, where it heads and its colours do not change the well.
+    """
     if scene.boat.model != "sloop":
         return None
-    return _sloop_well(dataclasses.replace(scene.boat, position=(0.0, 0.0), heading=0.0))
+    b = scene.boat
+    default = type(b)()
+    return _sloop_well(dataclasses.replace(b, position=(0.0, 0.0), heading=0.0, sloop=sloop.shape_only(b.sloop),
+                                           **{name: getattr(default, name) for name in _BOAT_COLOURS}))
 
 
-def _longest_edge(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """(V,) length [m] of each vertex's longest mesh edge."""
+#: The boat's colours (the sloop's are reset by :func:`oceanboat.boat.sloop.shape_only`).
+_BOAT_COLOURS = ("hull_color", "sail_color", "mast_color")
+
+
+def _longest_edge(positions: np.ndarray, faces: np.ndarray, only: np.ndarray | None = None) -> np.ndarray:
+    """(V,) length [m] of each vertex's longest mesh edge.
+
+    ``only`` (V,) bool: the vertices wanted; the others get the longest edge of the faces
+    that hold a wanted vertex, if any (0 otherwise).
+    """
     longest = np.zeros(len(positions))
+    if only is not None:
+        faces = faces[only[faces].any(axis=1)]
     for a, b in ((0, 1), (1, 2), (2, 0)):
         i, j = faces[:, a], faces[:, b]
         length = np.linalg.norm(positions[i] - positions[j], axis=1)
@@ -105,7 +121,7 @@ def dry_well(positions: np.ndarray, faces: np.ndarray, well: Well, rot: np.ndarr
         return positions
     # Only where every edge from the vertex stays inside the deck edge: nothing visible moves.
     margin = well.deck_half_width(x) - np.abs(z)
-    over &= _longest_edge(p, np.asarray(faces, dtype=np.int64)) < margin
+    over &= _longest_edge(p, np.asarray(faces, dtype=np.int64), over) < margin
     if not over.any():
         return positions
     local[over, 1] = well.sole - SOLE_CLEARANCE

@@ -161,6 +161,9 @@ class Ocean:
         self._h0: list[np.ndarray] = []
         self._omega: list[np.ndarray] = []
         self._k: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        self._minus: list[np.ndarray] = []
+        self._phases: tuple[float, list] = (math.nan, [])
+        self._spectra: dict[tuple[float, float], list[np.ndarray]] = {}
         rng = np.random.default_rng(np.random.SeedSequence([self.seed, 0x5EA]))
         n = self.resolution
         for cascade in self.cascades:
@@ -172,10 +175,14 @@ class Ocean:
                 # The Nyquist row and column have no conjugate partner: leave them out.
                 band[n // 2, :] = False
                 band[:, n // 2] = False
-            psi = np.where(band, self.spectrum.density(kx, kz), 0.0)
+            # The spectrum and the dispersion are pointwise: evaluated on the band only (~9 % of the grid).
+            psi = np.zeros((n, n))
+            psi[band] = self.spectrum.density(kx[band], kz[band])
             xi = rng.standard_normal((2, n, n))
             self._h0.append(0.5 * (xi[0] + 1j * xi[1]) * np.sqrt(psi * dk * dk))
-            self._omega.append(np.where(band, self.spectrum.omega(np.maximum(k, 1e-12)), 0.0))
+            omega = np.zeros((n, n))
+            omega[band] = self.spectrum.omega(k[band])  # k > 0 on the band
+            self._omega.append(omega)
             self._k.append((kx, kz, np.maximum(k, 1e-12)))
 
     # -- the spectrum's figures ------------------------------------------------
@@ -202,15 +209,26 @@ class Ocean:
         With ``memory`` T > 0 [s], the field's past average ∫₀^∞ h(k, t − s) e^{−s/T} ds/T
         instead, in closed form: the wave travelling as e^{∓iωt} is divided by 1 ∓ iωT.
         """
+        key = (float(t), float(memory))
+        cached = self._spectra.get(key)
+        if cached is not None:
+            return list(cached)
+        if len(self._minus) != len(self._h0):  # conj(h0(−k)), the same at every time
+            self._minus = [_frozen(np.conj(np.roll(np.flip(h0, axis=(0, 1)), 1, axis=(0, 1)))) for h0 in self._h0]
+        if self._phases[0] != float(t):
+            self._phases = (float(t), [_frozen(np.exp(-1j * omega * t)) for omega in self._omega])
         result = []
-        for h0, omega in zip(self._h0, self._omega, strict=True):
-            minus = np.conj(np.roll(np.flip(h0, axis=(0, 1)), 1, axis=(0, 1)))  # conj(h0(−k))
-            phase = np.exp(-1j * omega * t)
+        for h0, minus, omega, phase in zip(self._h0, self._minus, self._omega, self._phases[1], strict=True):
             if memory > 0.0:
                 result.append(h0 * phase / (1.0 - 1j * omega * memory)
                               + minus * np.conj(phase) / (1.0 + 1j * omega * memory))
             else:
                 result.append(h0 * phase + minus * np.conj(phase))
+        # The sea frame, the boat's pose, the slope budget and the whitecaps ask for the same
+        # times: the last SPECTRA_CACHED (t, memory) are kept (read-only).
+        self._spectra[key] = [_frozen(h) for h in result]
+        while len(self._spectra) > SPECTRA_CACHED:
+            del self._spectra[next(iter(self._spectra))]
         return result
 
     def fields(self, t: float = 0.0) -> list[np.ndarray]:
@@ -280,6 +298,15 @@ class Ocean:
         """The Jacobian J of the choppy map at the undisplaced points (x, z)."""
         g = self._sample(x, z, t, [2, 3, 4])
         return (1.0 + g[..., 0]) * (1.0 + g[..., 1]) - g[..., 2] ** 2
+
+
+#: (t, memory) pairs whose spectra an :class:`Ocean` keeps.
+SPECTRA_CACHED = 4
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    array.flags.writeable = False
+    return array
 
 
 def bilinear(grid: np.ndarray, u, v) -> np.ndarray:
