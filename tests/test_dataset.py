@@ -279,6 +279,29 @@ def test_kill_then_resume_completes_with_n_valid_images(tmp_path):
     assert leftovers == []
 
 
+def test_a_write_that_fails_in_the_writer_thread_is_raised_and_leaves_no_label_file(tmp_path, monkeypatch):
+    # The one-process run writes each image's files in a thread; a failure there (here the
+    # picture of image 1) stops the run with its error, and image 1 gets no label file.
+    from oceanboat.jobs import datasets
+
+    real = datasets.save_png
+
+    def failing(path, *args, **kwargs):
+        if path.name == "000001.png" and path.parent.name == "images":
+            raise OSError("disk full (test)")
+        return real(path, *args, **kwargs)
+
+    monkeypatch.setattr(datasets, "save_png", failing)
+    out = tmp_path / "set"
+    with pytest.raises(OSError, match="disk full"):
+        dataset(tiny(), 3, out, seed=5, progress=False)
+    scene = tiny()
+    key = dataset_key(scene, default_vary(scene), 5, True)
+    assert is_complete(out, 0, key, (W, H), True)
+    assert not file_paths(out, 1)["labels"].exists()
+    assert not file_paths(out, 2)["labels"].exists()
+
+
 def test_dask_local_worker_writes_the_same_images(small_set, tmp_path):
     pytest.importorskip("distributed")
     scene, out, _ = small_set

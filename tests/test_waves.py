@@ -151,3 +151,27 @@ def test_same_seed_same_sea_other_seed_other_sea():
 def test_contract_errors_are_plain_value_errors(kwargs):
     with pytest.raises(ValueError):
         Ocean(SeaState(wind_speed=5.0), **kwargs)
+
+
+def test_the_kept_spectra_are_the_ones_computed_afresh_and_read_only():
+    # Ocean.spectra keeps the last few (t, memory): a kept one is the same array bit for bit as a
+    # fresh ocean's (Tessendorf's h₀ e^{−iωt} + conj(h₀(−k)) e^{iωt}), and cannot be written.
+    state = SeaState(wind_speed=8.0, wind_toward=0.3, swell_height=1.0, swell_period=9.0)
+    ocean = Ocean(state, seed=3, resolution=64)
+    times = [(12.5, 0.0), (12.5, 4.0), (30.0, 0.0), (12.5, 0.0), (0.0, 0.0), (1.0, 2.0), (30.0, 0.0)]
+    for t, memory in times:
+        kept = ocean.spectra(t, memory=memory)
+        fresh = Ocean(state, seed=3, resolution=64).spectra(t, memory=memory)
+        for h, g, h0, omega in zip(kept, fresh, ocean._h0, ocean._omega, strict=True):
+            assert h.tobytes() == g.tobytes()
+            assert not h.flags.writeable
+            minus = np.conj(np.roll(np.flip(h0, axis=(0, 1)), 1, axis=(0, 1)))
+            if memory == 0.0:
+                np.testing.assert_allclose(h, h0 * np.exp(-1j * omega * t) + minus * np.exp(1j * omega * t),
+                                           rtol=1e-12, atol=1e-15)
+    # The spectrum and dispersion are evaluated on each cascade's band only: zero elsewhere.
+    for cascade, h0, omega, (_, _, k) in zip(ocean.cascades, ocean._h0, ocean._omega, ocean._k, strict=True):
+        outside = (k < cascade.k_low) | (k >= cascade.k_high)
+        assert np.all(h0[outside] == 0) and np.all(omega[outside] == 0)
+        inside = ~outside & (omega > 0)
+        np.testing.assert_allclose(omega[inside], dispersion(k[inside], state.depth), rtol=1e-15)

@@ -164,29 +164,8 @@ class RendererPool:
     def __init__(self) -> None:
         self.renderers: list = []
         self.builds = 0  # Renderers built (a new layout, or a change that cannot be made in place)
-        self._writing = None  # the Future of the image whose files the writer thread is writing
+        self._writing: list = []  # the Futures of the files the writer thread is writing
         self._writer: ThreadPoolExecutor | None = None
-
-    def write_later(self, job) -> None:
-        """Write ``job``'s files (:func:`write_image`) in the writer thread, after the previous image's."""
-        self.finish_writes()
-        if self._writer is None:
-            self._writer = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oceanboat-dataset-writer")
-        self._writing = self._writer.submit(write_image, job)
-
-    def finish_writes(self, close: bool = False) -> None:
-        """Wait until the files handed to :meth:`write_later` are written; their error, if any, raised here.
-
-        ``close``: also end the writer thread (a later :meth:`write_later` starts another).
-        """
-        writing, self._writing = self._writing, None
-        try:
-            if writing is not None:
-                writing.result()
-        finally:
-            if close and self._writer is not None:
-                self._writer.shutdown(wait=True)
-                self._writer = None
 
     def prepared(self, scene):
         key = _layout(scene)
@@ -203,6 +182,28 @@ class RendererPool:
         self.renderers.insert(0, renderer)
         del self.renderers[POOL_SIZE:]
         return renderer
+
+    def write_later(self, write, *args):
+        """Call ``write(*args)`` in the writer thread, after what was handed to it before; its Future."""
+        if self._writer is None:
+            self._writer = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oceanboat-dataset-writer")
+        future = self._writer.submit(write, *args)
+        self._writing.append(future)
+        return future
+
+    def finish_writes(self, close: bool = False) -> None:
+        """Wait until what was handed to :meth:`write_later` is written; the first error, if any, raised here.
+
+        ``close``: also end the writer thread (a later :meth:`write_later` starts another).
+        """
+        writing, self._writing = self._writing, []
+        try:
+            for future in writing:
+                future.result()
+        finally:
+            if close and self._writer is not None:
+                self._writer.shutdown(wait=True)
+                self._writer = None
 
 
 def prepared_renderer(renderer, scene):
@@ -312,9 +313,11 @@ def render_image(pool, base, spec, seed: int, index: int, out_dir, key: str, exr
 
     ``pool`` is the process's :class:`RendererPool` (or None, or one Renderer); the
     pool returned is to be passed to the next call. With ``background`` the files
-    are written in the pool's writer thread while the next call draws and updates
-    its scene (they are all written before that call's render starts, and by
-    :meth:`RendererPool.finish_writes`); without it they are written when this returns.
+    are written in the pool's writer thread — the picture's PNG during this image's
+    label pass, the others while the next call draws and updates its scene — and are
+    all written before that call's render starts (or by
+    :meth:`RendererPool.finish_writes`), the label file last; without it they are
+    written when this returns. The files are the same either way.
     """
 
     t0 = time.perf_counter()
@@ -330,15 +333,19 @@ def render_image(pool, base, spec, seed: int, index: int, out_dir, key: str, exr
     t2 = time.perf_counter()
     result = renderer.render(seed=r_seed)
     t3 = time.perf_counter()
+    paths = file_paths(out_dir, index, exr)
+    # In the background the picture's PNG is made while the label pass below runs (its kernels
+    # leave the GIL and a core to it); its Future is waited for before the label file is written.
+    picture = pool.write_later(write_picture, paths["image"], result) if background else None
     camera = an.camera_model(scene)
     boxes = an.loaded_boat_boxes(renderer, camera)  # the amodal pass looks through the sea only in region
     labels = an.pixel_centre_pass(renderer, _amodal_region(boxes, scene.render.width, scene.render.height))
     round_sea = an.sea_is_round(renderer)
     t4 = time.perf_counter()
     job = ImageJob(scene, draws, seed, index, r_seed, key, exr, Path(out_dir), result, labels, camera, boxes,
-                   round_sea)
+                   round_sea, picture)
     if background:
-        pool.write_later(job)
+        pool.write_later(write_image, job)
     else:
         write_image(job)
     t5 = time.perf_counter()
@@ -362,6 +369,13 @@ class ImageJob:
     camera: Any
     boxes: dict
     round_sea: bool
+    picture: Any = None  # the Future of the picture's PNG when it is written apart (write_picture)
+
+
+def write_picture(path: Path, result) -> None:
+    """Write the picture's PNG (``result``: the RenderResult) through the scene's exposure and view."""
+    exposure, view = result.display()
+    save_png(path, result.image, exposure, compress_level=1, view=view)
 
 
 def write_image(job: ImageJob) -> None:
@@ -376,8 +390,8 @@ def write_image(job: ImageJob) -> None:
              if job.exr else None)
     writer.shutdown(wait=False)
     try:
-        exposure, view = job.result.display()
-        save_png(paths["image"], job.result.image, exposure, compress_level=1, view=view)
+        if job.picture is None:
+            write_picture(paths["image"], job.result)
 
         def write_semantic(tmp: Path) -> None:
             from PIL import Image
@@ -389,6 +403,8 @@ def write_image(job: ImageJob) -> None:
     finally:
         if depth is not None:
             depth.result()  # its error, if any, raised here
+        if job.picture is not None:
+            job.picture.result()  # (done: the writer thread wrote it before this)
     # Last: its presence says the image is complete.
     atomic_write_bytes(paths["labels"], json.dumps(record, indent=1, default=str).encode("utf-8"))
 
