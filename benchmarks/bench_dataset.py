@@ -19,19 +19,30 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import resource
 import tempfile
 import time
 from pathlib import Path
+
+
+def cpu_seconds() -> float:
+    """CPU time [s] of this process (all its threads) and of its reaped children (Dask's workers)."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
 def run(scene, n: int, dask: str | None, workers: int | None) -> dict:
     from oceanboat.jobs.datasets import dataset, throughput
 
     with tempfile.TemporaryDirectory() as folder:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), cpu_seconds()
         result = dataset(scene, n, Path(folder) / "set", seed=1, dask=dask, workers=workers, progress=False)
         wall = time.perf_counter() - start
-    return throughput(result.timings, wall)
+        cpu = cpu_seconds() - cpu
+    # The CPU share tells a shared machine's figures apart: wall clock waits on other jobs too.
+    return {**throughput(result.timings, wall), "cpu_s": cpu, "cpu_per_image_s": cpu / n,
+            "load_average": os.getloadavg()[0]}
 
 
 def main() -> None:
@@ -57,7 +68,8 @@ def main() -> None:
               f"overhead {f['overhead_s']:.3f} s/image = {100 * f['overhead_fraction']:.1f} % of the render "
               f"(labels {f['labels_s']:.3f} s, writing {f['write_s']:.3f} s, scene {f['prepare_s']:.3f} s); "
               f"median image: render {f['median_render_s']:.2f} s, overhead "
-              f"{100 * f['median_overhead_fraction']:.1f} %")
+              f"{100 * f['median_overhead_fraction']:.1f} %; CPU {f['cpu_per_image_s']:.2f} s/image "
+              f"(load average {f['load_average']:.1f})")
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=1))
 
