@@ -79,8 +79,10 @@ import numpy as np
 
 from oceanboat.rendering.mitsuba_scene import camera_frame
 from oceanboat.scene.errors import NO_VALUE, ParameterError
-from oceanboat.scene.model import MAX_FLEET, Scene, _renamed, _unknown_key, apply_overrides, read_scene_file
+from oceanboat.scene.model import MAX_FLEET, Scene, apply_overrides
 from oceanboat.scene.params import Param, check_value, plain_value
+from oceanboat.scene.scene_file import read_scene_file
+from oceanboat.scene.validation import renamed, unknown_key
 
 #: Distributions and their fields (required, optional).
 DISTRIBUTIONS = {
@@ -186,8 +188,8 @@ def parameter_spec(name: str) -> Param:
             if error.reason_key == "unknown_key":  # the suggestion, too, under fleet.
                 prefix, _, key = error.parameter.rpartition(".")
                 allowed = [a.strip() for a in str(error.fields["reason"].fields.get("allowed", "")).split(",")]
-                raise _unknown_key("fleet" + prefix[len("boat"):], key, [a for a in allowed if a]) from None
-            raise _renamed(error, "fleet.") from None
+                raise unknown_key("fleet" + prefix[len("boat"):], key, [a for a in allowed if a]) from None
+            raise renamed(error, "fleet.") from None
     cls: type = Scene
     parts = name.split(".")
     for depth, part in enumerate(parts):
@@ -196,14 +198,14 @@ def parameter_spec(name: str) -> Param:
         allowed = list(fields) + ([d.split(".")[1] for d in DERIVED] if prefix == "camera" else []) + (
             list(BOAT_DERIVED) if prefix == "boat" else [])
         if part not in fields:
-            raise _unknown_key(prefix, part, allowed)
+            raise unknown_key(prefix, part, allowed)
         f = fields[part]
         if "group" in f.metadata:
             if depth == len(parts) - 1:
                 raise ParameterError(name, NO_VALUE, "table", group=name)
             cls = f.metadata["group"]
         elif depth != len(parts) - 1:
-            raise _unknown_key(".".join(parts[:depth + 1]), parts[depth + 1], [])
+            raise unknown_key(".".join(parts[:depth + 1]), parts[depth + 1], [])
         else:
             return f.metadata["param"]
     raise ParameterError(name, NO_VALUE, "unknown_key", suggestion="", allowed="")
@@ -246,7 +248,7 @@ def _check_distribution(name: str, table: Any, base) -> Distribution:
 
     for key in table:
         if key not in allowed:
-            raise _unknown_key(name, key, allowed)
+            raise unknown_key(name, key, allowed)
     for key in required:
         if key not in table:
             raise ParameterError(f"{name}.{key}", NO_VALUE, "vary_missing", field=key, choices=dist)
