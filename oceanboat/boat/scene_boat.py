@@ -4,7 +4,7 @@ Domain adapters from a validated :class:`~oceanboat.scene.model.Scene` to
 :mod:`oceanboat.boat.meshes` and :mod:`oceanboat.boat.sloop`, for the renderer, the CLI,
 the animation and the pose (:mod:`oceanboat.boat.pose`), none of which needs
 Mitsuba for them. (Their old home, :mod:`oceanboat.rendering.mitsuba_scene`, keeps
-the names.) The boat posed on the sea is :func:`oceanboat.rendering.mitsuba_scene.boat_meshes`.
+the names.) The boat posed on the sea is :mod:`oceanboat.boat.posed_meshes`'s.
 """
 
 from __future__ import annotations

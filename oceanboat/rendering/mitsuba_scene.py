@@ -7,8 +7,11 @@ emissive sphere of the right angular size, the sky and the deep water as one
 baked environment map, and the boat's three meshes. The same dict renders
 under ``whitted`` and under ``path``; only the integrator entry differs. The
 light it translates (sun, sky, deep water) is computed by
-:mod:`oceanboat.sky.lighting`; the boat's dimensions and poses by
-:mod:`oceanboat.boat.scene_boat` and :mod:`oceanboat.boat.pose`.
+:mod:`oceanboat.sky.lighting`; the boat's dimensions, pose and posed meshes by
+:mod:`oceanboat.boat.scene_boat`, :mod:`oceanboat.boat.pose` and
+:mod:`oceanboat.boat.posed_meshes`; the boats' Mitsuba meshes and BSDFs by
+:mod:`oceanboat.rendering.mitsuba_boat`. (This module still hands out the
+names that lived here.)
 
 Shape ids (the dict keys) are fixed, so that animations can update the scene
 in place through ``mi.traverse``: ``water``, ``sun``, ``boat_hull``,
@@ -17,20 +20,45 @@ in place through ``mi.traverse``: ``water``, ``sun``, ``boat_hull``,
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from types import ModuleType
 
 import numpy as np
 
-from oceanboat.boat.materials import material_bsdf_dict, stock_bsdf_dict
-from oceanboat.boat.meshes import boat_meshes as build
-from oceanboat.boat.meshes import build_boat, mitsuba_texcoords, placement
-from oceanboat.boat.pose import boat_pose
+from oceanboat.boat.posed_meshes import (  # noqa: F401 (domain adapters that lived here, re-exported)
+    boat_attitude,
+    boat_frame_shapes,
+    boat_meshes,
+    boat_placement,
+    boat_shapes,
+)
+from oceanboat.boat.scene_boat import (  # noqa: F401 (domain adapters that lived here, re-exported)
+    BOAT_PARTS,
+    boat_dimensions,
+    boat_draft,
+    boat_export_meshes,
+    boat_parts,
+    fleet_scenes,
+    mesh_model,
+)
+from oceanboat.boat.scene_boat import boom_angle as _boom_angle
 from oceanboat.rendering.jit_buffers import opaque
+from oceanboat.rendering.mitsuba_boat import (  # noqa: F401 (the boats' meshes and BSDFs, re-exported)
+    absorbing_medium,
+    boat_attenuations,
+    boat_bsdfs,
+    has_absorbing_media,
+    mesh_buffers,
+    path_media,
+    to_mi_mesh,
+)
 from oceanboat.rendering.sampling import multijitter_counts
+from oceanboat.scene.errors import ParameterError
 from oceanboat.scene.model import Scene
 from oceanboat.sea import flat_mesh as sea_mesh
 from oceanboat.sea import surface
+from oceanboat.sea.wake import tracks_for, with_wake
 from oceanboat.sea.water import water_bsdf_dict
 from oceanboat.sea.waterline import dry_cockpits
 from oceanboat.sky import envmap as skymod
@@ -48,18 +76,6 @@ from oceanboat.sky.lighting import (  # noqa: F401 (the translation's inputs, re
 #: parallax over the scene is negligible, near enough for float32.
 SUN_PROXY_DISTANCE = 1.0e6
 
-
-# Domain adapters that lived here; their homes are oceanboat.boat.scene_boat and oceanboat.sky.sun.
-from oceanboat.boat.scene_boat import (  # noqa: E402, F401
-    BOAT_PARTS,
-    boat_dimensions,
-    boat_draft,
-    boat_export_meshes,
-    boat_parts,
-    fleet_scenes,
-    mesh_model,
-)
-from oceanboat.boat.scene_boat import boom_angle as _boom_angle  # noqa: E402
 
 #: Least sine of the angle between the view direction and ``camera.up`` that keeps ``up``.
 PARALLEL_UP_SINE = 1e-6
@@ -139,8 +155,6 @@ def _spectral_sea(scene: Scene):
     frame = surface.sea_frame(ocean, scene.camera.position, scene.water.time,
                               scene.water.foam_persistence if scene.water.foam else 0.0)
     if scene.water.wake:
-        from oceanboat.sea.wake import tracks_for, with_wake
-
         for track in tracks_for(scene):  # every sailing boat of the fleet leaves its wake
             frame = with_wake(frame, scene.water.time, track, foam=scene.water.foam)
 
@@ -184,8 +198,6 @@ def _update_spectral_water(params, old: Scene, new: Scene, mi: ModuleType) -> No
     if watched(old) == watched(new):
         return
     if surface.grid_for(old.camera.position[1]) is not surface.grid_for(new.camera.position[1]):
-        from oceanboat.scene.errors import ParameterError
-
         raise ParameterError("camera.position", list(new.camera.position), "fixed_in_place")
     ocean, frame = _spectral_sea(new)
     # Aligned and evaluated now, or the next render kernel changes at every frame
@@ -245,169 +257,6 @@ def _visible_sun_radiance(light: Lighting) -> np.ndarray:
     if not light.sun_visible:
         return np.zeros(3)
     return sun_radiance(light.sun_irradiance, light.sun_angular_radius)
-
-
-def boat_attitude(scene: Scene) -> dict:
-    """Heel, pitch and heave of the boat on the spectral sea (:mod:`oceanboat.boat.pose`); {} on the noise water."""
-    if scene.water.model != "spectral":
-        return {}
-
-    pose = boat_pose(scene)
-    return {"heel_deg": pose.total_heel, "pitch_deg": pose.pitch, "heave": pose.position[1]}
-
-
-def boat_placement(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
-    """(R, t) of the boat frame in the world frame for the scene's boat (:func:`oceanboat.boat.meshes.placement`)."""
-
-    b = scene.boat
-    return placement(tuple(b.position), b.heading, boat_draft(scene), scene.sun.rotation,
-                     **boat_attitude(scene))
-
-
-def boat_meshes(scene: Scene):
-    """The boat's trimesh meshes in the world frame, posed by the scene.
-
-    The sail's boom follows the wind (:func:`oceanboat.boat.wind.boom_angle`).
-    A :class:`oceanboat.boat.meshes.BoatMeshes` for the seed boat, a
-    :class:`oceanboat.boat.sloop.SloopMeshes` for the sloop.
-    """
-    b = scene.boat
-    attitude = boat_attitude(scene)
-    if b.model == "sloop":
-        from oceanboat.boat.sloop import sloop_meshes
-
-        return sloop_meshes(b.sloop, position_xz=tuple(b.position), heading_deg=b.heading,
-                            draft=boat_draft(scene), boom_angle_deg=_boom_angle(scene),
-                            rotation_deg=scene.sun.rotation, **attitude)
-
-    return build(boat_dimensions(scene), position_xz=tuple(b.position), heading_deg=b.heading,
-                 draft=b.draft, mass_kg=b.mass, boom_angle_deg=_boom_angle(scene),
-                 rotation_deg=scene.sun.rotation, **attitude)
-
-
-def boat_shapes(scene: Scene) -> dict:
-    """The meshes of the boat's render shapes by name (:func:`boat_parts`), world frame."""
-    if scene.boat.model == "mesh":
-        from oceanboat.boat.hull import make_mesh
-
-        rot, shift = boat_placement(scene)
-        return {name: make_mesh(part.mesh.vertices @ rot.T + shift, part.mesh.faces,
-                                part.mesh.vertex_normals @ rot.T, part.mesh.visual.uv,
-                                {"name": name, "model": "mesh", "frame": "world"})
-                for name, part in mesh_model(scene).parts.items()}
-    meshes = boat_meshes(scene)
-    if scene.boat.model == "sloop":
-        from oceanboat.boat.sloop import render_shapes
-
-        return render_shapes(meshes)
-    return meshes.as_dict()
-
-
-def boat_frame_shapes(scene: Scene) -> dict:
-    """The boat's render shapes by name in the boat frame (keel at y = 0), as a fleet's shapegroups hold them."""
-    b = scene.boat
-    if b.model == "mesh":
-        return {name: part.mesh for name, part in mesh_model(scene).parts.items()}
-    if b.model == "sloop":
-        from oceanboat.boat.sloop import build_sloop, render_shapes
-
-        return render_shapes(build_sloop(b.sloop, _boom_angle(scene)))
-
-    return build_boat(boat_dimensions(scene).check(), _boom_angle(scene)).as_dict()
-
-
-def boat_bsdfs(scene: Scene, *, stock_only: bool = False) -> dict[str, dict]:
-    """The BSDF dicts of the boat's parts, as ``render.boat_bsdf`` asks (see :mod:`~oceanboat.boat.materials`).
-
-    ``stock_only``: only stock Mitsuba plugins (the sloop's sails as
-    ``principledthin``), for ``oceanboat export``.
-    """
-
-    b = scene.boat
-    if b.model == "mesh":
-        from oceanboat.boat.materials import mesh_bsdf_dict
-
-        physical = stock_only or scene.render.integrator == "path"
-        return {name: mesh_bsdf_dict(part, physical=physical)
-                for name, part in mesh_model(scene).parts.items()}
-    if b.model == "sloop":
-        from oceanboat.boat.materials import sloop_bsdf_dicts
-
-        return sloop_bsdf_dicts(b.sloop, boat_parts(scene),
-                                physical=scene.render.boat_bsdf == "microfacet",
-                                stock_only=stock_only)
-    make = stock_bsdf_dict if scene.render.boat_bsdf == "microfacet" else material_bsdf_dict
-    return {
-        "hull": make(b.material, color=b.hull_color, texture=b.hull_texture,
-                     texture_repeat=b.texture_repeat, texture_parameter="boat.hull_texture",
-                     prefix="boat.material"),
-        "mast": make(b.mast_material, color=b.mast_color, prefix="boat.mast_material"),
-        "sail": make(b.sail_material, color=b.sail_color, texture=b.sail_texture,
-                     texture_repeat=b.texture_repeat, texture_parameter="boat.sail_texture",
-                     prefix="boat.sail_material"),
-    }
-
-
-def mesh_buffers(mesh) -> dict[str, np.ndarray]:
-    """Flat float32/uint32 buffers of a trimesh mesh, as ``mi.Mesh`` parameters want."""
-
-    return {
-        "vertex_positions": np.asarray(mesh.vertices, dtype=np.float32).ravel(),
-        "faces": np.asarray(mesh.faces, dtype=np.uint32).ravel(),
-        "vertex_normals": np.asarray(mesh.vertex_normals, dtype=np.float32).ravel(),
-        # Mitsuba's v = 0 is the image's top row, trimesh's its bottom row.
-        "vertex_texcoords": mitsuba_texcoords(mesh).ravel(),
-    }
-
-
-def boat_attenuations(scene: Scene) -> dict[str, float]:
-    """Beer–Lambert absorption (1/m) of each boat part with one > 0: the seed boat's materials'
-    ``attenuation`` (the sloop's and an imported boat's finishes are opaque or thin: none)."""
-    b = scene.boat
-    if b.model != "seed":
-        return {}
-    values = {"hull": b.material.attenuation, "mast": b.mast_material.attenuation,
-              "sail": b.sail_material.attenuation}
-    return {part: float(a) for part, a in values.items() if a > 0.0}
-
-
-def absorbing_medium(attenuation: float) -> dict:
-    """A purely absorbing ``homogeneous`` medium (σ_t = ``attenuation`` 1/m, albedo 0)."""
-    return {"type": "homogeneous", "sigma_t": float(attenuation), "albedo": 0.0,
-            "sample_emitters": False}
-
-
-def path_media(scene: Scene) -> dict[str, float]:
-    """The boat parts that get an absorbing interior medium: those of :func:`boat_attenuations`
-    under ``render.integrator = "path"`` (``whitted`` reads the BSDF's ``attenuation``)."""
-    return boat_attenuations(scene) if scene.render.integrator == "path" else {}
-
-
-def has_absorbing_media(scene: Scene) -> bool:
-    """Whether the boat or a fleet entry gets an absorbing medium (:func:`path_media`)."""
-
-    return bool(path_media(scene)) or any(path_media(sub) for sub in fleet_scenes(scene))
-
-
-def to_mi_mesh(mi: ModuleType, name: str, mesh, bsdf: dict, attenuation: float = 0.0):
-    """A ``mi.Mesh`` named ``name`` with the geometry of a trimesh mesh and a BSDF.
-
-    ``attenuation`` > 0: the mesh encloses an absorbing medium (:func:`absorbing_medium`).
-    """
-    props = mi.Properties()
-    props["bsdf"] = mi.load_dict(bsdf)
-    if attenuation > 0.0:
-        props["interior"] = mi.load_dict(absorbing_medium(attenuation))
-    result = mi.Mesh(name, len(mesh.vertices), len(mesh.faces), props=props,
-                     has_vertex_normals=True, has_vertex_texcoords=True)
-    params = mi.traverse(result)
-    buffers = mesh_buffers(mesh)
-    params["vertex_positions"] = opaque(mi.Float, buffers["vertex_positions"])
-    params["faces"] = mi.UInt32(buffers["faces"])
-    params["vertex_normals"] = opaque(mi.Float, buffers["vertex_normals"])
-    params["vertex_texcoords"] = opaque(mi.Float, buffers["vertex_texcoords"])
-    params.update()
-    return result
 
 
 def integrator_dict(scene: Scene, light: Lighting) -> dict:
@@ -491,9 +340,6 @@ def fleet_groups(scene: Scene) -> list[tuple[Scene, list[int]]]:
 
 
 def _fleet_keys(scene: Scene) -> list[tuple]:
-    import dataclasses
-
-
     groups: dict = {}
     for index, sub in enumerate(fleet_scenes(scene)):
         neutral = dataclasses.replace(sub.boat, **{k: getattr(Scene().boat, k) for k in _POSE_KEYS})
@@ -667,7 +513,7 @@ def _flat(value, prefix: str = "") -> dict:
 
 def _update_group_meshes(params, group: str, shapes: dict, parts, mi: ModuleType) -> None:
     """Write a fleet shapegroup's meshes (boat frame) in place: the same vertex and face counts only."""
-    import drjit as dr
+    import drjit as dr  # only once Mitsuba is loaded: drjit needs the LLVM path that runtime.load_mitsuba sets
 
     for part in parts:
         buffers = mesh_buffers(shapes[part])
