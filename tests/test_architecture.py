@@ -97,10 +97,12 @@ def test_every_module_imports(mi, name):
     importlib.import_module(name)
 
 
-def test_the_graph_sees_function_level_imports():
-    graph = import_graph()
-    assert "oceanboat.boat.scene_boat" in graph["oceanboat.boat.pose"]  # imported inside functions only
-    assert "oceanboat.rendering.film" in graph["oceanboat.rendering.outputs"]
+def test_the_graph_sees_function_level_imports(tmp_path):
+    path = tmp_path / "lazy.py"
+    path.write_text("def f():\n    from oceanboat.scene import errors\n    from .sea import wake\n")
+    assert _imports("oceanboat.lazy", path) == {"oceanboat.scene.errors", "oceanboat.sea.wake"}
+    assert "oceanboat.jobs.export" in import_graph()["oceanboat.cli"]  # cli.py imports it inside a function only
+    assert "oceanboat.rendering.film" in import_graph()["oceanboat.rendering.outputs"]
 
 
 def test_no_import_cycles():
@@ -109,6 +111,59 @@ def test_no_import_cycles():
 
 def test_cycle_finder_finds_a_cycle():
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+
+
+#: Files whose oceanboat imports may all sit inside functions, with the reason (measured).
+LAZY_FILES: dict[str, str] = {
+    "oceanboat/cli.py": "a command's modules load when it runs: `oceanboat --help` imports cli.py and "
+                        "i18n only (0.05 s CPU); with every module a command imports, 1.0 s",
+}
+#: Other function-level imports of oceanboat modules allowed, (file, module) → reason. Any other
+#: fails test_no_function_level_imports; an entry whose import went to the top fails as stale.
+FUNCTION_LEVEL_IMPORTS_ALLOWED: dict[tuple[str, str], str] = {
+    # Owned by the engineers splitting these modules (issue 15): hoisted with their split.
+    ("oceanboat/jobs/datasets.py", "oceanboat.sea.spectrum"): "another engineer's module, to hoist",
+    ("oceanboat/jobs/datasets.py", "oceanboat.sea.surface"): "another engineer's module, to hoist",
+    ("oceanboat/jobs/datasets.py", "oceanboat.jobs"): "another engineer's module, to hoist",
+    ("oceanboat/jobs/export.py", "oceanboat.sea"): "another engineer's module, to hoist",
+    ("oceanboat/jobs/export.py", "oceanboat.scene.errors"): "another engineer's module, to hoist",
+    ("oceanboat/jobs/export.py", "oceanboat.jobs"): "another engineer's module, to hoist",
+}
+
+
+def _function_level_imports() -> set[tuple[str, str]]:
+    """(file, module) of every import of an oceanboat module inside a function (relative ones too)."""
+    found = set()
+    for path in MODULES.values():
+        relative = str(path.relative_to(ROOT))
+        for function in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if not isinstance(function, ast.FunctionDef | ast.AsyncFunctionDef):
+                continue
+            for node in ast.walk(function):
+                if isinstance(node, ast.Import):
+                    names = [alias.name for alias in node.names]
+                elif isinstance(node, ast.ImportFrom):
+                    names = ["." * node.level + (node.module or "")]
+                else:
+                    continue
+                found.update((relative, name) for name in names
+                             if name.startswith((".", "oceanboat", "plugins")))
+    return found
+
+
+def test_no_function_level_imports():
+    """Module-level imports, except where laziness is measured to matter (STYLE 15, issue 15).
+
+    Third-party imports (mitsuba, drjit, PIL, dask) are not counted: they are lazy where they
+    cost time or need the LLVM set up first (:func:`oceanboat.rendering.runtime.load_mitsuba`).
+    """
+    found = {(f, m) for f, m in _function_level_imports() if f not in LAZY_FILES}
+    assert found - set(FUNCTION_LEVEL_IMPORTS_ALLOWED) == set(), "import it at the top of the module"
+
+
+def test_the_function_level_allow_list_is_not_stale():
+    stale = set(FUNCTION_LEVEL_IMPORTS_ALLOWED) - _function_level_imports()
+    assert stale == set(), "hoisted: remove it from FUNCTION_LEVEL_IMPORTS_ALLOWED"
 
 
 #: Library modules that still hold CLI glue (to move to cli.py): none.

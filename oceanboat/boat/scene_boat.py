@@ -9,11 +9,13 @@ the names.) The boat posed on the sea is :mod:`oceanboat.boat.posed_meshes`'s.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import TYPE_CHECKING
 
-from oceanboat.boat.mesh_boat import check_mesh_file
+from oceanboat.boat.mesh_boat import MeshBoatMeshes, check_mesh_file, mesh_draft
 from oceanboat.boat.meshes import BoatDimensions, buoyancy_draft
-from oceanboat.boat.meshes import boat_meshes as build
+from oceanboat.boat.meshes import boat_meshes as seed_boat_meshes
+from oceanboat.boat.sloop import RENDER_SHAPES, floating_draft, sloop_meshes
 from oceanboat.boat.wind import NO_GO_DEG, generic_polar, load_polar
 from oceanboat.boat.wind import boat_speed as sailing_speed
 from oceanboat.boat.wind import boom_angle as angle
@@ -39,8 +41,6 @@ def boat_dimensions(scene: Scene):
 def boat_parts(scene: Scene) -> tuple[str, ...]:
     """Names of the boat's shapes (ids ``boat_<name>``) for ``boat.model``."""
     if scene.boat.model == "sloop":
-        from oceanboat.boat.sloop import RENDER_SHAPES
-
         return tuple(RENDER_SHAPES)
     if scene.boat.model == "mesh":
         return tuple(mesh_model(scene).parts)
@@ -70,12 +70,8 @@ def boat_draft(scene: Scene) -> float:
     if b.draft is not None:
         return float(b.draft)
     if b.model == "sloop":
-        from oceanboat.boat.sloop import floating_draft
-
         return floating_draft(b.sloop, b.sloop.mass)
     if b.model == "mesh":
-        from oceanboat.boat.mesh_boat import mesh_draft
-
         return mesh_draft(mesh_model(scene), b.mass)
 
     return buoyancy_draft(boat_dimensions(scene), b.mass)
@@ -89,17 +85,13 @@ def boat_export_meshes(scene: Scene):
     """
     b = scene.boat
     if b.model == "sloop":
-        from oceanboat.boat.sloop import sloop_meshes
-
         return sloop_meshes(b.sloop, draft=boat_draft(scene))
     if b.model == "mesh":
-        from oceanboat.boat.mesh_boat import MeshBoatMeshes
-
         hull = mesh_model(scene).hull.copy()
         hull.apply_translation([0.0, -boat_draft(scene), 0.0])
         return MeshBoatMeshes(hull)
 
-    return build(boat_dimensions(scene), draft=b.draft, mass_kg=b.mass)
+    return seed_boat_meshes(boat_dimensions(scene), draft=b.draft, mass_kg=b.mass)
 
 
 def boat_speed(scene: Scene) -> float:
@@ -118,16 +110,11 @@ def fleet_scenes(scene: Scene) -> list[Scene]:
     Every boat-level function (pose, draft, boom, meshes, BSDFs) then serves a fleet boat as it
     serves boat 1.
     """
-    import dataclasses
-
     return [dataclasses.replace(scene, boat=entry, fleet=()) for entry in scene.fleet]
 
 
 def fleet_at(scene: Scene, t: float) -> tuple:
     """The fleet ``t`` seconds on: each entry moved along its heading at its own speed."""
-    import dataclasses
-
-
     moved = []
     for sub in fleet_scenes(scene):
         b = sub.boat

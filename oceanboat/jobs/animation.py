@@ -27,7 +27,9 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
+from oceanboat.boat.scene_boat import boat_draft, fleet_at
 from oceanboat.boat.wind import BoatState, initial_state, trajectory
+from oceanboat.jobs import cluster
 from oceanboat.jobs.frames import (  # FrameTiming: its old home was here
     FolderLock,
     FrameTiming,
@@ -42,9 +44,10 @@ from oceanboat.jobs.frames import (  # FrameTiming: its old home was here
 )
 from oceanboat.jobs.video import check_video_path, write_video
 from oceanboat.rendering.progress import progress_bar
+from oceanboat.rendering.renderer import Renderer
 from oceanboat.scene.errors import OceanboatError, ParameterError
 from oceanboat.scene.frame import compass_to_world
-from oceanboat.scene.model import Scene, apply_overrides
+from oceanboat.scene.model import Scene, apply_overrides, scene_from_dict
 
 
 @dataclass(frozen=True)
@@ -101,8 +104,6 @@ def frame_poses(scene) -> list[FramePose]:
     Deterministic.
     """
     if isinstance(scene, Mapping):
-        from oceanboat.scene.model import scene_from_dict
-
         scene = scene_from_dict(dict(scene))
     _check_scene(scene)
     anim, wind, boat, cam = scene.animation, scene.wind, scene.boat, scene.camera
@@ -231,8 +232,6 @@ def frame_scene(scene, pose: FramePose, *, draft: float | None = None):
                                  target=pose.camera_target)
     fleet = scene.fleet
     if fleet:  # each fleet boat sails (or motors) on from its place at its own speed
-        from oceanboat.boat.scene_boat import fleet_at
-
         fleet = fleet_at(scene, pose.time_s)
     return dataclasses.replace(
         scene, boat=boat, camera=camera, fleet=fleet,
@@ -312,8 +311,6 @@ def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool 
     _validated(scene, poses[-1])  # bounds every frame: the motion is linear in time
     draft = scene.boat.draft
     if draft is None:  # constant over the animation: solve the buoyancy once
-        from oceanboat.boat.scene_boat import boat_draft
-
         draft = boat_draft(scene)
 
     key = scene_key(scene)
@@ -325,8 +322,6 @@ def animate(scene, out_dir, *, video=None, resume: bool = False, progress: bool 
 def _checked_arguments(scene, out_dir, video, dask, workers):
     """:func:`animate`'s scene (validated), output folder and video path, or its refusal."""
     if isinstance(scene, Mapping):
-        from oceanboat.scene.model import scene_from_dict
-
         scene = scene_from_dict(dict(scene))
     _check_scene(scene)
     if not isinstance(out_dir, str | Path):
@@ -354,8 +349,6 @@ def _animate_locked(scene, out_dir: Path, poses, draft, key, video_path, *, resu
     timings: list[FrameTiming] = []
     build_s = 0.0
     if pending and dask is not None:
-        from oceanboat.jobs import cluster
-
         client = cluster.open_client(dask, workers)
         try:
             with progress_bar(n, unit="frame", desc="oceanboat animate", enabled=progress,
@@ -366,8 +359,6 @@ def _animate_locked(scene, out_dir: Path, poses, draft, key, video_path, *, resu
         finally:
             cluster.close_client(client)
     elif pending:
-        from oceanboat.rendering.renderer import Renderer
-
         start = time.perf_counter()
         renderer = Renderer(frame_scene(scene, poses[pending[0]], draft=draft))
         build_s = time.perf_counter() - start

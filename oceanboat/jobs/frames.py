@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from oceanboat._version import __version__
+from oceanboat.jobs import cleanup
 from oceanboat.rendering.outputs import atomic_write_bytes, save_png
 from oceanboat.scene.errors import OceanboatError
 from oceanboat.scene.model import portable_dict
@@ -274,15 +275,11 @@ class FolderLock:
             raise OceanboatError("output_dir", path=str(self.path),
                                  detail=error.strerror or str(error)) from None
         self._handle = handle
-        from oceanboat.jobs import cleanup
-
         cleanup.track(self.path)
         return self
 
     def __exit__(self, *exc) -> None:
         if self._handle is not None:
-            from oceanboat.jobs import cleanup
-
             self.path.unlink(missing_ok=True)  # before unlocking: nobody locks a removed file
             cleanup.untrack(self.path)
             self._handle.close()

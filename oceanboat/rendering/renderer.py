@@ -24,11 +24,15 @@ from pathlib import Path
 import numpy as np
 
 from oceanboat.boat.mount import world_scene
-from oceanboat.rendering import memory
+from oceanboat.rendering import film, memory, outputs
 from oceanboat.rendering import mitsuba_scene as ms
+from oceanboat.rendering.annotations import boat_id_rows
 from oceanboat.rendering.progress import progress_bar
+from oceanboat.rendering.runtime import load_mitsuba
 from oceanboat.rendering.sampling import multijitter_counts
-from oceanboat.scene.model import Scene
+from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.model import Scene, fixed_changes, portable_dict
+from oceanboat.scene.params import check_count
 
 
 @dataclass
@@ -58,14 +62,10 @@ class RenderResult:
 
     def save(self, path: str | Path) -> Path:
         """Write a PNG (sRGB, the scene's exposure) or an EXR (linear, with the AOVs)."""
-        from oceanboat.rendering import outputs
-
         path = outputs.check_image_path(path)
         if path.suffix.lower() == ".png":
             exposure, view = self.display()
             return outputs.save_png(path, self.image, exposure, view=view)
-        from oceanboat.scene.model import portable_dict
-
         metadata = {"oceanboat_scene": portable_dict(self.scene)} if self.scene else {}
         return outputs.save_exr(path, self.image, self.layers, metadata)
 
@@ -75,19 +75,15 @@ class RenderResult:
         From ``render.exposure``, ``render.auto_exposure`` and ``render.view``
         (see :mod:`oceanboat.rendering.film`).
         """
-        from oceanboat.rendering.film import exposure_of
-
         if self.scene is None:
             return 0.0, "standard"
         r = self.scene.render
-        return exposure_of(self.image, r.exposure, r.auto_exposure), r.view
+        return film.exposure_of(self.image, r.exposure, r.auto_exposure), r.view
 
     def srgb(self) -> np.ndarray:
         """The picture as 8-bit sRGB (H×W×3), with the scene's exposure and view."""
-        from oceanboat.rendering.outputs import to_srgb8
-
         exposure, view = self.display()
-        return to_srgb8(self.image, exposure, view)
+        return outputs.to_srgb8(self.image, exposure, view)
 
     def _repr_png_(self) -> bytes:
         """Inline display in Jupyter notebooks."""
@@ -130,8 +126,6 @@ class Renderer:
     """
 
     def __init__(self, scene: Scene) -> None:
-        from oceanboat.rendering.runtime import load_mitsuba
-
         _check_scene(scene)
         scene = world_scene(scene)  # a camera riding the boat or a buoy, placed for water.time
         self.mi = load_mitsuba(scene.render.variant)
@@ -195,8 +189,6 @@ class Renderer:
         picture is rendered in bands starting there (:mod:`oceanboat.jobs.cluster`
         joins such bands). Parameters as :meth:`render`.
         """
-        from oceanboat.scene.params import check_count
-
         r = self.scene.render
         seed = r.seed if seed is None else check_count(seed, "seed", 0, 2**31 - 1)
         spp = r.spp if spp is None else check_count(spp, "spp", 1, 65536)
@@ -213,8 +205,6 @@ class Renderer:
         layers = {name: values for name, values in channels.items()
                   if name not in ("R", "G", "B")}
         if r.aovs:  # next to boat.Y: the boats' instance ids, unfiltered (pixel centres)
-            from oceanboat.rendering.annotations import boat_id_rows
-
             layers["boat_id.Y"] = boat_id_rows(self, first_row, rows)
         return RenderResult(rgb, layers, self.scene, nonfinite_pixels=_blacken_nonfinite(rgb))
 
@@ -280,9 +270,6 @@ class Renderer:
         :class:`~oceanboat.scene.errors.ParameterError` naming the parameter: it needs
         a new Renderer.
         """
-        from oceanboat.scene.errors import ParameterError
-        from oceanboat.scene.model import fixed_changes
-
         _check_scene(scene)
         scene = world_scene(scene)
         fixed = fixed_changes(self.scene, scene)

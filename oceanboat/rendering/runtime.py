@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from types import ModuleType
 
+from oceanboat.plugins import register
+from oceanboat.rendering.llvm import ensure_llvm
 from oceanboat.scene.errors import OceanboatError
 
 #: Variants oceanboat supports: the CPU (LLVM) one, and CUDA where a GPU exists.
@@ -34,17 +36,13 @@ def load_mitsuba(variant: str = "llvm_ad_rgb") -> ModuleType:
         When the variant cannot be set (e.g. ``cuda_ad_rgb`` without a GPU).
     """
     if variant.startswith("llvm"):
-        from oceanboat.rendering.llvm import ensure_llvm
-
         ensure_llvm()
-    import mitsuba as mi
+    import mitsuba as mi  # here, not at the top: mitsuba and drjit load in ~1 s and need ensure_llvm first
 
     if mi.variant() != variant:
         try:
             mi.set_variant(variant)
         except Exception as error:  # Mitsuba raises ImportError/RuntimeError/AttributeError
             raise OceanboatError("variant_missing", variant=variant, detail=str(error)) from None
-    from oceanboat.plugins import register
-
     register()
     return mi

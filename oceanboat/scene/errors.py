@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from oceanboat.scene.i18n import translate
+
 
 class OceanboatError(Exception):
     """Base class of the errors a user can cause (bad input, missing files).
@@ -29,8 +31,6 @@ class OceanboatError(Exception):
 
     def message(self, lang: str = "en") -> str:
         """The error's text in ``lang`` (``"en"`` or ``"ru"``)."""
-        from oceanboat.scene.i18n import translate
-
         return translate(self.key, lang, **self.fields)
 
 
@@ -76,8 +76,6 @@ class _Reason:
         self.fields = fields
 
     def render(self, lang: str) -> str:
-        from oceanboat.scene.i18n import translate
-
         return translate(self.key, lang, **self.fields)
 
 
