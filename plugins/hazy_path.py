@@ -26,6 +26,13 @@ Path tracer with aerial perspective (:monosp:`hazy_path`)
      ``whitted`` does. Segments that escape or end on an emitter (the sun
      sphere) and shadow rays are not attenuated: the sky and the sun's
      irradiance already hold the air above. 0: off. (Default: 0)
+ * - shadow_threshold
+   - |float|
+   - Russian roulette on the next-event shadow rays, as ``whitted``'s: an
+     emitter sample whose unshadowed contribution to the pixel c (largest RGB
+     component of β·w·f, kW m⁻² sr⁻¹) is below this value traces its shadow ray
+     with probability c / threshold and counts c divided by it if traced
+     (unbiased). 0 traces every one, as ``path.cpp``. (Default: 0.005)
 
 **Absorbing interiors.** A shape with a ``homogeneous`` interior medium of
 albedo 0 (oceanboat's boat materials with ``attenuation`` > 0, the original's
@@ -97,6 +104,9 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
         self.extinction = float(props.get("extinction", 0.0))
         # Track absorbing media even where no top-level shape has one (a fleet's shapegroups).
         self.absorbing = bool(props.get("absorbing", False))
+        self.shadow_threshold = float(props.get("shadow_threshold", 0.005))
+        if not self.shadow_threshold >= 0.0:
+            raise ValueError(f"hazy_path: shadow_threshold = {self.shadow_threshold}: must be ≥ 0")
         if not self.extinction >= 0.0:
             raise ValueError(f"hazy_path: extinction = {self.extinction}: must be ≥ 0")
         # Opaque, so that a new visibility (Renderer.update) reuses the compiled kernels.
@@ -115,7 +125,7 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
 
     def to_string(self):
         return (f"HazyPathIntegrator[max_depth={self.max_depth}, rr_depth={self.rr_depth}, "
-                f"extinction={self.extinction}]")
+                f"extinction={self.extinction}, shadow_threshold={self.shadow_threshold}]")
 
     @dr.syntax
     def sample(self, scene, sampler, ray, medium=None, active=True):
@@ -162,7 +172,8 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
 
             # Next-event estimation.
             active_em = active_next & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Smooth)
-            ds, em_weight = scene.sample_emitter_direction(si, sampler.next_2d(), True,
+            # Visibility is tested below, after the value is known (the shadow roulette).
+            ds, em_weight = scene.sample_emitter_direction(si, sampler.next_2d(), False,
                                                            active_em)
             active_em &= ds.pdf != 0.0
             wo = si.to_local(ds.d)
@@ -171,7 +182,17 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
             bsdf_value_em, bsdf_pdf_em, bs, bsdf_weight = bsdf.eval_pdf_sample(
                 bsdf_ctx, si, wo, sampler.next_1d(), sampler.next_2d(), active_next)
             mis_em = dr.select(ds.delta, 1.0, _mis_weight(ds.pdf, bsdf_pdf_em))
-            L += dr.select(active_em, β * mis_em * bsdf_value_em * em_weight, 0.0)
+            contribution = β * mis_em * bsdf_value_em * em_weight
+            active_em &= dr.max(contribution) > 0.0
+            if self.shadow_threshold > 0.0:
+                keep = dr.minimum(dr.max(contribution) / self.shadow_threshold, 1.0)
+                active_em &= sampler.next_1d() < keep
+                contribution /= dr.select(active_em, keep, 1.0)
+            # A packet whose samples were all dropped skips the shadow ray.
+            blocked = dr.if_stmt((si, ds, active_em), active_em,
+                                 lambda si, ds, on: scene.ray_test(si.spawn_ray_to(ds.p), on),
+                                 lambda si, ds, on: mi.Bool(False), label="hazy_path_shadow")
+            L += dr.select(active_em & ~blocked, contribution, 0.0)
             ray = si.spawn_ray(si.to_world(bs.wo))
             if absorbing:
                 crossed = active_next & mi.has_flag(bs.sampled_type, mi.BSDFFlags.Transmission)

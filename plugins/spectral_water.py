@@ -57,6 +57,18 @@ Spectral sea water (:monosp:`spectral_water`)
      foam_threshold − foam_edge/2 (:mod:`oceanboat.sea.foam`: 1 − A_thr/T and
      its edge), a Lambertian layer of albedo 0.55 mixed in, and the foam.Y AOV.
      (Default: −10⁹ (none), 0.02)
+ * - wake
+   - |bitmap|
+   - The boats' wake on the sea mesh's polar grid, rings × spokes, 4 channels:
+     ∂h/∂x, the foam trail 0–1, ∂h/∂z, 0 (:func:`oceanboat.sea.surface.wake_image`);
+     row j is ring j, column s the spoke at angle 2πs/spokes from +x toward +z of
+     the texture coordinates. Read bilinearly at each hit's undisplaced polar
+     coordinates; its slopes add to the normal map's, its foam to the whitecaps'.
+     (Default: none, no wake)
+ * - wake_inner, wake_growth
+   - |float|
+   - Radius [m] of ring 0 and the ratio of consecutive rings' radii
+     (:func:`oceanboat.sea.mesh.ring_growth`). (Default: 0.05, 1.05)
  * - roughness
    - |bool|
    - Hand the unresolved slope variance to the roughness; false gives a
@@ -124,13 +136,13 @@ MIN_COS = 1e-4
 MIN_VARIANCE = 2e-5
 MAX_CASCADES = 6
 _GLOBAL = ("sigma_u2", "sigma_c2", "wind_angle", "footprint_per_metre", "camera_x", "camera_y",
-           "camera_z", "int_ior", "foam_threshold", "foam_edge")
+           "camera_z", "int_ior", "foam_threshold", "foam_edge", "wake_inner", "wake_growth")
 #: Albedo of fresh foam (Whitlock et al. 1982: 0.5–0.6 in the visible).
 FOAM_ALBEDO = 0.55
 _PER_CASCADE = ("size", "k_mid", "offset_u", "offset_v", "var_u", "var_c")
 _DEFAULTS = {"sigma_u2": 0.0158, "sigma_c2": 0.0126, "wind_angle": 0.0, "footprint_per_metre": 0.0,
              "camera_x": 0.0, "camera_y": 0.0, "camera_z": 0.0, "int_ior": 1.333, "foam_threshold": -1.0e9,
-             "foam_edge": 0.02,
+             "foam_edge": 0.02, "wake_inner": 0.05, "wake_growth": 1.05,
              "size": 1.0, "k_mid": 1.0, "offset_u": 0.0, "offset_v": 0.0, "var_u": 0.0, "var_c": 0.0}
 
 
@@ -167,6 +179,15 @@ class SpectralWater(AttributeBSDF):
             self.data.append(tensor)
         self.textures = [mi.Texture2f(t, use_accel=False, filter_mode=dr.FilterMode.Linear,
                                       wrap_mode=dr.WrapMode.Repeat) for t in self.data]
+        self.wake = None
+        if "wake" in props:
+            self.wake = jit_buffers.opaque(mi.TensorXf, np.array(props.get("wake"), copy=False))
+            if self.wake.ndim != 3 or self.wake.shape[2] != 4:
+                raise ValueError(f"spectral_water: wake must have 4 channels, not shape {self.wake.shape}")
+            # Repeat around the spokes; the rings' coordinate is clamped to their texels.
+            self.wake_texture = mi.Texture2f(self.wake, use_accel=False,
+                                             filter_mode=dr.FilterMode.Linear,
+                                             wrap_mode=dr.WrapMode.Repeat)
         self.parameters_changed()
         reflection, transmission = rough_water.lobe_flags(self.roughness)
         foam = mi.BSDFFlags.DiffuseReflection | mi.BSDFFlags.FrontSide | mi.BSDFFlags.BackSide
@@ -181,6 +202,8 @@ class SpectralWater(AttributeBSDF):
             callback.put(name, getattr(self, name), flags)
         for c, tensor in enumerate(self.data):
             callback.put(f"fields_{c}", tensor, flags)
+        if self.wake is not None:
+            callback.put("wake", self.wake, flags)
         callback.put("color", self.color, flags)
 
     def parameters_changed(self, keys=[]):  # noqa: B006 (Mitsuba's signature)
@@ -200,6 +223,13 @@ class SpectralWater(AttributeBSDF):
         for texture, tensor in zip(self.textures, self.data, strict=True):
             texture.set_tensor(tensor)
         self.inv_n = [1.0 / t.shape[0] for t in self.data]
+        if self.wake is not None:
+            if not isinstance(self.wake, mi.TensorXf):
+                self.wake = jit_buffers.opaque(mi.TensorXf, self.wake)
+            dr.make_opaque(self.wake)
+            self.wake_texture.set_tensor(self.wake)
+            self.inv_log_growth = 1.0 / dr.log(self.wake_growth)
+            dr.make_opaque(self.inv_log_growth)
 
     # -- the slope budget -------------------------------------------------------
 
@@ -241,15 +271,29 @@ class SpectralWater(AttributeBSDF):
             squeeze += values[2]
             var_u += w * w * getattr(self, f"var_u_{c}")
             var_c += w * w * getattr(self, f"var_c_{c}")
-        # The boat's wake: slopes the mesh carries as its attribute ``vertex_wake``
-        # (oceanboat.sea.surface); 0 off the sea mesh (a null shape answers 0).
-        shape = mi.ShapePtr(si.shape)
-        wake = shape.eval_attribute_3("vertex_wake", si, shape != None)  # noqa: E711 (per lane)
+        wake = self._wake(si)
         gx += wake.x
         gz += wake.z
         un_u = dr.maximum(self.sigma_u2 - var_u, MIN_VARIANCE)
         un_c = dr.maximum(self.sigma_c2 - var_c, MIN_VARIANCE)
         return gx, gz, un_u, un_c, 1.0 + squeeze, wake.y
+
+    def _wake(self, si):
+        """The boat's wake (∂h/∂x, foam, ∂h/∂z) at ``si``: the ``wake`` image at the polar grid's coordinates.
+
+        As :func:`oceanboat.sea.mesh.ring_coordinates`: ring index log(r/inner)/log(growth),
+        spoke index θ·spokes/2π of the undisplaced position ``si.uv``; bilinear between
+        the vertices' values.
+        """
+        if self.wake is None:
+            return mi.Vector3f(0.0)
+        rings, spokes = self.wake.shape[0], self.wake.shape[1]
+        x, z = si.uv.x, si.uv.y
+        r = dr.maximum(dr.sqrt(x * x + z * z), self.wake_inner)
+        ring = dr.minimum(dr.log(r / self.wake_inner) * self.inv_log_growth, rings - 1.0)
+        u = dr.atan2(z, x) * (0.5 / math.pi) + (1.0 + 0.5 / spokes)
+        value = self.wake_texture.eval(mi.Point2f(u, (ring + 0.5) / rings))
+        return mi.Vector3f(value[0], value[1], value[2])
 
     def frame(self, si):
         """The perturbed shading frame (world space; s along the wind), α_u, α_v and the foam cover."""

@@ -53,6 +53,15 @@ Whitted ray tracer (:monosp:`whitted`)
      ``water``) whose line misses every boat's bounding box, instead of
      tracing it: it could only escape (a quarter of the rays on the spectral
      sea). False traces every refracted child, for tests. (Default: true)
+ * - shadow_threshold
+   - |float|
+   - Russian roulette on shadow rays: a light sample whose unshadowed
+     contribution c (largest RGB component, kW m⁻² sr⁻¹) is below this value
+     traces its shadow ray with probability c / threshold and, if traced, counts
+     c divided by that probability — unbiased, and it spares the shadow rays of
+     the sea away from the sun's glitter, where the glint lobe gives almost
+     nothing. 0 traces every shadow ray (and draws no random number for it).
+     (Default: 0.005)
  * - extinction
    - |float|
    - Aerial perspective: Koschmieder extinction coefficient β = 3.912 / V
@@ -265,6 +274,9 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             raise ValueError(f"whitted: max_depth = {self.max_depth}: allowed 0 to 32")
         self.weight_threshold = float(props.get("weight_threshold", 0.01))
         self.max_blockers = int(props.get("max_blockers", 4))
+        self.shadow_threshold = float(props.get("shadow_threshold", 0.005))
+        if not self.shadow_threshold >= 0.0:
+            raise ValueError(f"whitted: shadow_threshold = {self.shadow_threshold}: must be ≥ 0")
         self.m_ambient = mi.Color3f(_ambient_value(props.get("ambient", 0.0)))
         dr.make_opaque(self.m_ambient)
         self.consistent = bool(props.get("consistent", False))
@@ -302,7 +314,8 @@ class WhittedIntegrator(mi.SamplingIntegrator):
 
     def to_string(self):
         return (f"WhittedIntegrator[max_depth={self.max_depth}, "
-                f"weight_threshold={self.weight_threshold}, ambient={self.m_ambient}, "
+                f"weight_threshold={self.weight_threshold}, shadow_threshold={self.shadow_threshold}, "
+                f"ambient={self.m_ambient}, "
                 f"consistent={self.consistent}, aovs={self.aovs}]")
 
     # -- shadow rays ----------------------------------------------------------
@@ -340,23 +353,23 @@ class WhittedIntegrator(mi.SamplingIntegrator):
 
     # -- one hit ------------------------------------------------------------------
 
-    def _direct(self, scene, si, nf, v, kd, ks, p, color, glint, glossy, light_samples, glints):
+    def _direct(self, scene, si, nf, v, kd, ks, p, color, glint, glossy, light_samples, glints,
+                roulette):
         """Σ_j S_j·I_j·(diffuse + Phong) at the hits ``glossy``, and the shadow rays traced.
 
         ``light_samples``: (direction sample, weight) per light; ``glints``: the BSDF's
         value toward each. Where the BSDF's ``glint`` attribute is 1 (the spectral sea),
         the local term is that value, f(wi, wo)·cos θ_o: the microfacet glint of Cox &
-        Munk's slopes, estimated by light sampling.
+        Munk's slopes, estimated by light sampling. ``roulette``: a uniform number per
+        light for the shadow rays' Russian roulette (``shadow_threshold``; empty when off).
         """
         local = mi.Color3f(0.0)
         rays = mi.Float(0.0)
         is_glint = glossy & (glint > 0.5)
-        for (ds, w_light), f_glint in zip(light_samples, glints, strict=True):
+        for j, ((ds, w_light), f_glint) in enumerate(zip(light_samples, glints, strict=True)):
             cos_l = dr.dot(nf, ds.d)
             # The glint lobe is evaluated by the BSDF, which checks its own sides.
             lit = glossy & (ds.pdf > 0) & ((cos_l > 0) | is_glint) & (dr.max(w_light) > 0)
-            s, n_rays = self._transmittance(scene, si, ds.p, lit)
-            rays += n_rays
             r_l = 2.0 * cos_l * nf - ds.d
             cos_rv = dr.dot(r_l, v)
             # select: 0^0 would be NaN in Dr.Jit's exp2/log2 power
@@ -367,7 +380,17 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             else:
                 f = (kd * color * cos_l + ks * phong) * dr.inv_pi
             f = dr.select(is_glint, f_glint, f)
-            local += dr.select(lit, s * w_light * f, 0.0)
+            value = w_light * f
+            if roulette:
+                keep = dr.minimum(_max3(value) / self.shadow_threshold, 1.0)
+                lit &= roulette[j] < keep
+                value /= dr.select(lit, keep, 1.0)
+            s, n_rays = dr.if_stmt((si, ds.p, lit), lit,
+                                   lambda si, target, lit: self._transmittance(scene, si, target, lit),
+                                   lambda si, target, lit: (mi.Float(0.0), mi.Float(0.0)),
+                                   label="whitted_shadow_ray")
+            rays += n_rays
+            local += dr.select(lit, s * value, 0.0)
         return local, rays
 
     def _into_the_deep(self, env, seas, boxes, si, d_t, live_t):
@@ -396,7 +419,7 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         radiance = env.eval(escaped, down)
         return dr.select(down, radiance, 0.0), live_t & ~down
 
-    def _shade(self, scene, lights, env, seas, boxes, si, ray, beta, depth, shade, samples):
+    def _shade(self, scene, lights, env, seas, boxes, si, ray, beta, depth, shade, samples, roulette):
         """Local shading and the two children of the hits ``shade``.
 
         Returns (local radiance, shadow rays traced, facing normal, reflected ray,
@@ -420,7 +443,7 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         # and a packet without such hits skips the light sampling altogether.
         glossy = shade & ((kd + ks > 0) | (glint > 0.5))
         direct, n_rays = dr.if_stmt(
-            (si, nf, v, kd, ks, p, color, glint, glossy, light_samples, glints), glossy,
+            (si, nf, v, kd, ks, p, color, glint, glossy, light_samples, glints, roulette), glossy,
             lambda *args: self._direct(scene, *args),
             lambda *args: (mi.Color3f(0.0), mi.Float(0.0)),
             label="whitted_direct")
@@ -459,7 +482,7 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         return (local, n_rays, nf, si.spawn_ray(d_r), si.spawn_ray(d_t), beta_r, beta_t,
                 live_r, live_t, hide_r, att_t)
 
-    def _no_shade(self, si, ray, beta, depth, shade, samples):
+    def _no_shade(self, si, ray, beta, depth, shade, samples, roulette):
         """What :meth:`_shade` returns where nothing is shaded (no children)."""
         zero = mi.Color3f(0.0)
         no = mi.Bool(False)
@@ -588,8 +611,9 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             # that leave the water downwards) branches over it instead of executing it
             # masked. The light samples are drawn here, outside it, in the original order.
             samples = [sampler.next_2d(shade) for _ in lights]
+            roulette = [sampler.next_1d(shade) for _ in lights] if self.shadow_threshold > 0 else []
             (local, n_rays, nf, *children) = dr.if_stmt(
-                (si, ray, beta, depth, shade, samples), shade,
+                (si, ray, beta, depth, shade, samples, roulette), shade,
                 lambda *args: self._shade(scene, lights, env, seas, boat_boxes, *args),
                 lambda *args: self._no_shade(*args),
                 label="whitted_shade")

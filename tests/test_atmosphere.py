@@ -124,15 +124,36 @@ def test_koschmieder_contrast_of_a_black_target(mi, integrator, ratio):
 
 
 def test_hazy_path_with_clear_air_is_mitsubas_path(mi):
-    """extinction = 0: the same picture as stock ``path`` (same sampler sequence)."""
+    """extinction = 0, no shadow roulette: the same picture as stock ``path`` (same sampler sequence)."""
     scene = apply_overrides(default_scene(), {
         "render.width": 48, "render.height": 27, "render.spp": 8, "render.integrator": "path",
         "camera.direction": [0.0, -0.05, 1.0], "atmosphere.aerial_perspective": False})
     renderer = Renderer(scene)
-    ours = mi.load_dict({"type": "hazy_path", "max_depth": scene.render.max_depth})
+    ours = mi.load_dict({"type": "hazy_path", "max_depth": scene.render.max_depth,
+                         "shadow_threshold": 0.0})
     stock = np.array(mi.render(renderer.mi_scene, seed=1, spp=8))
     hazy = np.array(mi.render(renderer.mi_scene, integrator=ours, seed=1, spp=8))
     np.testing.assert_allclose(hazy, stock, rtol=1e-5, atol=1e-7)
+
+
+def test_the_shadow_roulette_keeps_the_picture(mi, agree_within_noise):
+    """Shadow rays traced with probability c / threshold below the threshold: the same mean.
+
+    Russian roulette is unbiased (each sample counts c / p with probability p): the
+    picture with it equals the one without it within the noise, per 8×8 block, and
+    the sun's glitter on the sea (contributions far above the threshold) is untouched.
+    """
+    scene = apply_overrides(default_scene(), {
+        "render.width": 64, "render.height": 36, "render.spp": 16, "render.integrator": "path",
+        "atmosphere.aerial_perspective": False})
+    renderer = Renderer(scene)
+
+    def picture(threshold, seed):
+        ours = mi.load_dict({"type": "hazy_path", "max_depth": scene.render.max_depth,
+                             "shadow_threshold": threshold})
+        return np.array(mi.render(renderer.mi_scene, integrator=ours, seed=seed, spp=16))[..., :3]
+
+    agree_within_noise(picture(0.005, 3), picture(0.0, 1), picture(0.0, 2))
 
 
 def test_aerial_perspective_picks_the_integrators(mi):

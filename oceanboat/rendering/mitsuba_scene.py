@@ -155,6 +155,7 @@ def spectral_water_bsdf(mi: ModuleType, scene: Scene, ocean, frame) -> dict:
               **surface.bsdf_parameters(scene, ocean, frame.origin)}
     for c, fields in enumerate(frame.fields):
         result[f"fields_{c}"] = mi.Bitmap(fields)
+    result["wake"] = mi.Bitmap(surface.wake_image(frame, scene.camera.position[1]))
     return result
 
 
@@ -170,8 +171,6 @@ def spectral_water_mesh(mi: ModuleType, scene: Scene):
     params["vertex_texcoords"] = opaque(mi.Float, frame.texcoords.ravel())
     params["faces"] = mi.UInt32(frame.faces.ravel())
     params.update()
-    # The wake's slopes ride on the mesh as a vertex attribute (zeros without a wake).
-    result.add_attribute("vertex_wake", 3, opaque(mi.Float, frame.wake.ravel()))
     return result
 
 
@@ -192,7 +191,7 @@ def _update_spectral_water(params, old: Scene, new: Scene, mi: ModuleType) -> No
     # (oceanboat.rendering.jit_buffers).
     params["water.vertex_positions"] = opaque(mi.Float, frame.positions.ravel())
     params["water.vertex_texcoords"] = opaque(mi.Float, frame.texcoords.ravel())
-    params["water.vertex_wake"] = opaque(mi.Float, frame.wake.ravel())
+    params["water.bsdf.wake"] = opaque(mi.TensorXf, surface.wake_image(frame, new.camera.position[1]))
     for key, value in surface.bsdf_parameters(new, ocean, frame.origin).items():
         if key in ("cascades", "roughness"):
             continue

@@ -126,6 +126,47 @@ def polar_grid(camera_height: float, segments: int = SEGMENTS) -> PolarGrid:
     return PolarGrid(offsets, all_r, spacing, faces.astype(np.uint32))
 
 
+def ring_texture(grid: PolarGrid, values: np.ndarray) -> np.ndarray:
+    """Per-vertex ``values`` (V, C ≤ 4) of ``grid`` laid out as a (rings, spokes, 4) float32 image.
+
+    Row j holds ring j, column s spoke s (angle 2πs/spokes from +x toward +z); the
+    centre vertex is left out (:func:`ring_coordinates` reads ring 0 inside the first
+    ring). Unused channels are 0.
+    """
+    segments, rings = grid_shape(grid)
+    values = np.asarray(values, dtype=np.float32)
+    if values.ndim != 2 or values.shape[0] != len(grid.offsets) or values.shape[1] > 4:
+        raise ValueError(f"need one row of at most 4 values per vertex, not shape {values.shape}")
+    image = np.zeros((rings, segments, 4), dtype=np.float32)
+    image[..., :values.shape[1]] = values[1:].reshape(rings, segments, -1)
+    return image
+
+
+def grid_shape(grid: PolarGrid) -> tuple[int, int]:
+    """(spokes, rings) of ``grid``."""
+    segments = int(np.count_nonzero(grid.faces[:, 0] == 0))  # the centre fan: one face per spoke
+    return segments, (len(grid.offsets) - 1) // segments
+
+
+def ring_growth(grid: PolarGrid) -> tuple[float, float]:
+    """(radius of ring 0 [m], ratio of consecutive rings' radii) of ``grid``."""
+    segments, _ = grid_shape(grid)
+    return float(grid.radii[1]), float(grid.radii[1 + segments] / grid.radii[1])
+
+
+def ring_coordinates(x, z, inner: float, growth: float, segments: int, rings: int):
+    """Texture coordinates (u, v) in [0, 1] of :func:`ring_texture` at undisplaced (x, z) [m].
+
+    The numpy twin of what ``spectral_water`` computes per hit: ring index
+    j = log(r / inner) / log(growth) (clamped to the rings), spoke index θ·spokes/2π,
+    each + ½ for the texel centres.
+    """
+    r = np.maximum(np.hypot(x, z), inner)
+    ring = np.minimum(np.log(r / inner) / math.log(growth), rings - 1)
+    u = (np.arctan2(z, x) / (2.0 * math.pi) + 1.0 + 0.5 / segments) % 1.0
+    return u, (ring + 0.5) / rings
+
+
 def geometry_weights(spacing: np.ndarray, k_mid) -> np.ndarray:
     """Per-vertex weights (V, C) of the cascades in the geometry (see the module docstring)."""
     lo, hi = GEOMETRY_FADE
@@ -133,5 +174,5 @@ def geometry_weights(spacing: np.ndarray, k_mid) -> np.ndarray:
     return 1.0 - t * t * (3.0 - 2.0 * t)
 
 
-__all__ = ["EARTH_RADIUS", "PolarGrid", "earth_drop", "geometry_weights", "horizon_dip",
-           "horizon_distance", "polar_grid", "ring_radii"]
+__all__ = ["EARTH_RADIUS", "PolarGrid", "earth_drop", "geometry_weights", "grid_shape", "horizon_dip",
+           "horizon_distance", "polar_grid", "ring_coordinates", "ring_growth", "ring_radii", "ring_texture"]

@@ -95,8 +95,8 @@ class SeaFrame:
         :func:`oceanboat.sea.foam.memory_fields`; 0 on the cascades that make no whitecaps), 0.
     wake : (V, 3) float32
         The boat's wake slopes and foam trail (∂h/∂x, foam 0–1, ∂h/∂z) at the vertices (the
-        mesh attribute ``vertex_wake``: the BSDF adds the slopes to its normal map and the
-        foam to its whitecaps); zeros without a wake.
+        BSDF's ``wake`` image, :func:`wake_image`: the BSDF adds the slopes to its normal
+        map and the foam to its whitecaps); zeros without a wake.
     """
 
     positions: np.ndarray
@@ -149,6 +149,16 @@ def _texture_fields(ocean: Ocean, fields, t: float, foam_memory: float) -> list[
     return result
 
 
+def wake_image(frame: SeaFrame, camera_height: float) -> np.ndarray:
+    """``frame.wake`` as the BSDF's ``wake`` image (rings, spokes, 4) on the grid of ``camera_height`` [m].
+
+    The BSDF reads it at each hit's undisplaced polar coordinates
+    (:func:`oceanboat.sea.mesh.ring_coordinates`), bilinearly between the
+    vertices' values, where a mesh attribute would cost a call through the shape.
+    """
+    return sea_mesh.ring_texture(grid_for(camera_height), frame.wake)
+
+
 def _k_mid(cascade) -> float:
     """Mid-band wavenumber [rad/m] of a cascade (geometric mean; band 0 from its top)."""
     low = cascade.k_low if cascade.k_low > 0 else cascade.k_high / CASCADE_RATIO
@@ -176,6 +186,7 @@ def bsdf_parameters(scene, ocean: Ocean, origin) -> dict:
                            if w.foam and w.foam_persistence > 0 else -1.0e9),
         "foam_edge": foam.EDGE,
     }
+    result["wake_inner"], result["wake_growth"] = sea_mesh.ring_growth(grid_for(scene.camera.position[1]))
     for c, cascade in enumerate(ocean.cascades):
         result[f"size_{c}"] = cascade.size
         result[f"k_mid_{c}"] = _k_mid(cascade)
@@ -187,4 +198,4 @@ def bsdf_parameters(scene, ocean: Ocean, origin) -> dict:
 
 
 __all__ = ["SeaFrame", "bsdf_parameters", "grid_for", "ocean_for", "sea_frame", "sea_state",
-           "wind_toward"]
+           "wake_image", "wind_toward"]

@@ -524,3 +524,64 @@ def test_deep_water_reads_the_environment_for_refractions_that_can_only_escape(m
     assert fast[lower].mean() == pytest.approx(traced[lower].mean(), rel=0.03)
     blocks = [b.mean(axis=(0, 1)) for b in (fast[lower], traced[lower])]
     np.testing.assert_allclose(blocks[0], blocks[1], rtol=0.05)
+
+
+def test_shadow_roulette_keeps_the_picture_and_spares_shadow_rays(mi, agree_within_noise):
+    # Russian roulette on shadow rays (``shadow_threshold``): a light sample worth c below
+    # the threshold traces its shadow ray with probability c / threshold and counts c / p.
+    # Unbiased: the same picture within the noise (8×8 blocks, against the seed-to-seed
+    # spread), with fewer rays; the sea's glitter, far above the threshold, keeps its rays.
+    from oceanboat.rendering import mitsuba_scene as ms
+    from oceanboat.rendering.renderer import Renderer
+    from oceanboat.scene.model import apply_overrides, default_scene
+
+    scene = apply_overrides(default_scene(), {"render.width": 64, "render.height": 36,
+                                              "render.spp": 16})
+    renderer = Renderer(scene)
+    props = ms.integrator_dict(scene, renderer._light)
+
+    def render(threshold, seed):
+        integrator = mi.load_dict({**props, "shadow_threshold": threshold, "count_rays": True})
+        image = np.asarray(mi.render(renderer.mi_scene, integrator=integrator, seed=seed))
+        return image[..., :3], float(image[..., -1].mean())
+
+    (off_1, rays_off), (off_2, _) = render(0.0, 1), render(0.0, 2)
+    on, rays_on = render(0.005, 3)
+    assert rays_on < 0.9 * rays_off
+    agree_within_noise(on, off_1, off_2)
+
+
+@pytest.mark.parametrize("threshold_over_value", [0.5, 10.0])
+def test_shadow_roulette_is_unbiased_on_a_sunlit_lambert_plane(mi, threshold_over_value):
+    """kd·C·E·cos θ/π still, when every light sample is below the threshold.
+
+    With the threshold 10× the samples' value, one shadow ray in 10 is traced and
+    counts 10×: the mean keeps kd·E·cos θ/π (within 4σ of the roulette's own noise,
+    3.0/√(64·1024) ≈ 1.2 % here), the rays drop to about a tenth.
+    """
+    kd, e = 0.7, math.radians(35.0)
+    expected = kd * math.sin(e) / math.pi
+
+    def render(threshold):
+        scene = mi.load_dict({
+            "type": "scene",
+            "integrator": {"type": "whitted", "consistent": True, "count_rays": True,
+                           "shadow_threshold": threshold},
+            "sensor": _sensor(mi, (0, 1, 0), (0, 0, 0), up=(1, 0, 0), width=8, height=8,
+                              spp=1024, ortho_scale=0.5, sampler="independent"),
+            "sun": _sun((math.cos(e), math.sin(e), 0.0)),
+            "ground": _plane(mi, bsdf={"type": "whitted_material", "kd": kd, "ks": 0.0,
+                                       "color": {"type": "rgb", "value": [1.0, 1.0, 1.0]}}),
+        })
+        image = _render(mi, scene)
+        return float(image[..., :3].mean()), float(image[..., -1].mean()) - 1.0  # camera ray
+
+    value, shadow_rays = render(threshold_over_value * expected)
+    assert value == pytest.approx(expected, rel=0.05)
+    assert shadow_rays == pytest.approx(min(1.0, 1.0 / threshold_over_value), rel=0.05)
+    assert render(0.0) == pytest.approx((expected, 1.0), rel=2e-3)
+
+
+def test_shadow_threshold_must_not_be_negative(mi):
+    with pytest.raises((ValueError, RuntimeError), match="shadow_threshold"):
+        mi.load_dict({"type": "whitted", "shadow_threshold": -1.0})
