@@ -12,8 +12,11 @@ import math
 import numpy as np
 import pytest
 
+#: The sun's elevation [rad] and the plane's albedo.
+ELEVATION, ALBEDO = math.radians(35.0), 0.7
 
-def _scene(mi, threshold, elevation=math.radians(35.0), albedo=0.7):
+
+def _scene(mi, threshold, elevation=ELEVATION, albedo=ALBEDO):
     distance, radius = 1.0e4, 50.0
     radiance = 1.0 / (math.pi * (radius / distance) ** 2)  # irradiance 1 at normal incidence
     t = mi.ScalarTransform4f()
@@ -38,7 +41,7 @@ def test_shadow_roulette_is_unbiased_on_a_sunlit_lambert_plane(mi, threshold_ove
     # Threshold 10× the next-event samples' value: one shadow ray in 10 is traced and
     # counts 10× (their share of the MIS sum); the mean stays ρ·E·sin θ/π within 5 %
     # (about 4σ of the roulette's noise over 64 pixels × 1024 samples).
-    expected = 0.7 * math.sin(math.radians(35.0)) / math.pi
+    expected = ALBEDO * math.sin(ELEVATION) / math.pi
     image = np.asarray(mi.render(_scene(mi, threshold_over_value * expected), seed=1))[..., :3]
     assert np.isfinite(image).all()
     assert image.mean() == pytest.approx(expected, rel=0.05)
