@@ -127,6 +127,34 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
         return (f"HazyPathIntegrator[max_depth={self.max_depth}, rr_depth={self.rr_depth}, "
                 f"extinction={self.extinction}, shadow_threshold={self.shadow_threshold}]")
 
+    def _next_event(self, scene, sampler, si, bsdf, bsdf_ctx, β, active_next):
+        """The emitter sample's MIS-weighted radiance at ``si``, and the BSDF sample.
+
+        Returns (β·mis·f·w where the shadow ray is clear, 0 elsewhere; the BSDF sample;
+        its weight). Below ``shadow_threshold`` the shadow ray is Russian-rouletted.
+        """
+        active_em = active_next & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Smooth)
+        # Visibility is tested below, after the value is known (the shadow roulette).
+        ds, em_weight = scene.sample_emitter_direction(si, sampler.next_2d(), False, active_em)
+        active_em &= ds.pdf != 0.0
+        wo = si.to_local(ds.d)
+        # One call for the emitter sample's value and the BSDF sample (as path.cpp):
+        # a BSDF that shades from costly lookups does them once.
+        bsdf_value_em, bsdf_pdf_em, bs, bsdf_weight = bsdf.eval_pdf_sample(
+            bsdf_ctx, si, wo, sampler.next_1d(), sampler.next_2d(), active_next)
+        mis_em = dr.select(ds.delta, 1.0, _mis_weight(ds.pdf, bsdf_pdf_em))
+        contribution = β * mis_em * bsdf_value_em * em_weight
+        active_em &= dr.max(contribution) > 0.0
+        if self.shadow_threshold > 0.0:
+            keep = dr.minimum(dr.max(contribution) / self.shadow_threshold, 1.0)
+            active_em &= sampler.next_1d() < keep
+            contribution /= dr.select(active_em, keep, 1.0)
+        # A packet whose samples were all dropped skips the shadow ray.
+        blocked = dr.if_stmt((si, ds, active_em), active_em,
+                             lambda si, ds, on: scene.ray_test(si.spawn_ray_to(ds.p), on),
+                             lambda si, ds, on: mi.Bool(False), label="hazy_path_shadow")
+        return dr.select(active_em & ~blocked, contribution, 0.0), bs, bsdf_weight
+
     @dr.syntax
     def sample(self, scene, sampler, ray, medium=None, active=True):
         env = scene.environment()
@@ -170,29 +198,10 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
             active_next = active & (depth + 1 < self.max_depth) & si.is_valid()
             bsdf = si.bsdf(ray)
 
-            # Next-event estimation.
-            active_em = active_next & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Smooth)
-            # Visibility is tested below, after the value is known (the shadow roulette).
-            ds, em_weight = scene.sample_emitter_direction(si, sampler.next_2d(), False,
-                                                           active_em)
-            active_em &= ds.pdf != 0.0
-            wo = si.to_local(ds.d)
-            # One call for the emitter sample's value and the BSDF sample (as path.cpp):
-            # a BSDF that shades from costly lookups does them once.
-            bsdf_value_em, bsdf_pdf_em, bs, bsdf_weight = bsdf.eval_pdf_sample(
-                bsdf_ctx, si, wo, sampler.next_1d(), sampler.next_2d(), active_next)
-            mis_em = dr.select(ds.delta, 1.0, _mis_weight(ds.pdf, bsdf_pdf_em))
-            contribution = β * mis_em * bsdf_value_em * em_weight
-            active_em &= dr.max(contribution) > 0.0
-            if self.shadow_threshold > 0.0:
-                keep = dr.minimum(dr.max(contribution) / self.shadow_threshold, 1.0)
-                active_em &= sampler.next_1d() < keep
-                contribution /= dr.select(active_em, keep, 1.0)
-            # A packet whose samples were all dropped skips the shadow ray.
-            blocked = dr.if_stmt((si, ds, active_em), active_em,
-                                 lambda si, ds, on: scene.ray_test(si.spawn_ray_to(ds.p), on),
-                                 lambda si, ds, on: mi.Bool(False), label="hazy_path_shadow")
-            L += dr.select(active_em & ~blocked, contribution, 0.0)
+            # Next-event estimation, and the BSDF sample that continues the path.
+            direct, bs, bsdf_weight = self._next_event(scene, sampler, si, bsdf, bsdf_ctx, β,
+                                                       active_next)
+            L += direct
             ray = si.spawn_ray(si.to_world(bs.wo))
             if absorbing:
                 crossed = active_next & mi.has_flag(bs.sampled_type, mi.BSDFFlags.Transmission)
