@@ -6,13 +6,13 @@ import json
 import os
 import subprocess
 import sys
-import textwrap
 import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
 
 from oceanboat.jobs import export
+from oceanboat.jobs import export_agreement as check
 from oceanboat.rendering import mitsuba_scene as ms
 from oceanboat.scene.model import apply_overrides
 from oceanboat.scene.model import default_scene as _default_scene
@@ -30,30 +30,14 @@ def default_scene():
 SIZE = {"render.width": 128, "render.height": 72, "render.integrator": "path",
         "render.boat_bsdf": "microfacet", "render.aovs": True}
 SPP = 36
-#: Agreement within noise, per region (boat, water, sky, near water): the mean
-#: absolute difference of the displayed values (oceanboat.rendering.outputs.display_rgb)
-#: between the stock render and oceanboat's may exceed that between two
-#: oceanboat renders of different seeds (pure noise) by this factor. Measured at
+#: Agreement within noise, per region (oceanboat.jobs.export_agreement: boat, water,
+#: near water, far water, the horizon band, sky): the mean absolute difference of the
+#: displayed values between the stock render and oceanboat's may exceed that between two
+#: oceanboat renders of different seeds (pure noise) by NOISE_FACTOR, plus SLACK of the
+#: region's mean, and the region means agree within MEAN_RTOL. Noise water, measured at
 #: 128×72: ≤ 1.06 at 36 spp; at 4096 spp 0.98–1.13 (benchmarks/export_agreement.py),
 #: where the bilinear bake of 1.5 texels per footprint had left 1.4 on the water.
-NOISE_FACTOR = 1.2
-#: Plus this share of the region's mean: the sky is nearly noise-free (mean
-#: |Δ| 1e-4 of 0.32), and its horizon pixels see the far sea through two
-#: different meshes of the same plane.
-SLACK = 1e-3
-#: Tolerance on each region's mean displayed value (relative).
-MEAN_RTOL = 0.02
-
-STOCK = textwrap.dedent("""
-    import sys
-    import numpy as np
-    import mitsuba as mi
-    mi.set_variant("llvm_ad_rgb")
-    scene = mi.load_file(sys.argv[1])
-    np.save(sys.argv[2], np.array(mi.render(scene, spp=int(sys.argv[3]), seed=77)))
-    print("IMPORTED", sorted(m for m in sys.modules if m.startswith("oceanboat")))
-""")
-
+NOISE_FACTOR, SLACK, MEAN_RTOL = check.NOISE_FACTOR, check.SLACK, check.MEAN_RTOL
 
 def test_baked_height_matches_the_plugin_gradient(mi):
     """Central differences of export.water_height = perlin_water's analytic slope (no fading)."""
@@ -150,40 +134,30 @@ def test_stock_mitsuba_renders_the_exported_sloop_like_oceanboat_path(mi, export
     _assert_agreement(*exported_sloop, tmp_path)
 
 
-def _assert_agreement(scene, path, tmp_path):
-    """Stock Mitsuba's render of the export ``path`` agrees with oceanboat's of ``scene``, per region."""
-    from oceanboat.jobs.comparison import region_masks
-    from oceanboat.rendering.llvm import find_llvm
+def _agreement(scene, path, tmp_path) -> dict:
+    """Per region, stock Mitsuba's render of the export ``path`` against oceanboat's of ``scene``."""
     from oceanboat.rendering.outputs import display_rgb
     from oceanboat.rendering.renderer import Renderer
 
-    result = tmp_path / "stock.npy"
-    env = {**os.environ, "DRJIT_LIBLLVM_PATH": str(find_llvm())}
-    env.pop("PYTHONPATH", None)
-    run = subprocess.run([sys.executable, "-c", STOCK, str(path), str(result), str(SPP)],
-                         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
-    assert run.returncode == 0, run.stderr[-2000:]
-    assert "IMPORTED []" in run.stdout  # oceanboat never entered the subprocess
-    stock = np.load(result)[..., :3]
+    stock = check.stock_render(path, SPP, 77, tmp_path, timeout=300)  # no oceanboat in there
     renderer = Renderer(scene)
     first = renderer.render(seed=1, spp=SPP)
     second = renderer.render(seed=2, spp=SPP)
-    shown = {name: display_rgb(image) for name, image in
-             (("stock", stock), ("a", first.image), ("b", second.image))}
-    assert shown["stock"].shape == shown["a"].shape
-    masks = region_masks(scene, first.layers, renderer.mi)
-    near = np.zeros_like(masks["water"])
-    near[5 * scene.render.height // 6:] = True
-    masks["near water"] = masks["water"] & near
-    for name in ("all", "boat", "water", "near water", "sky"):
-        m = masks[name]
-        assert m.sum() > 100, name
-        noise = np.abs(shown["a"] - shown["b"])[m].mean()
-        difference = np.abs(shown["stock"] - shown["a"])[m].mean()
-        slack = SLACK * shown["a"][m].mean()
-        print(f"{name}: difference / noise = {difference / noise:.3f}")  # pytest -s shows the factors
-        assert difference <= NOISE_FACTOR * noise + slack, (name, difference, noise)
-        assert shown["stock"][m].mean() == pytest.approx(shown["a"][m].mean(), rel=MEAN_RTOL), name
+    assert stock.shape == first.image.shape
+    masks = check.regions(scene, first.layers, renderer.mi)
+    result = check.measure(display_rgb(stock), display_rgb(first.image), display_rgb(second.image), masks)
+    for name, entry in result.items():  # pytest -s shows the factors
+        print(f"{name}: difference / noise = {entry['ratio']:.3f}, means {entry['mean_stock']:.4f} "
+              f"vs {entry['mean_ours']:.4f} (z = {entry['z']:+.1f})")
+    return result
+
+
+def _assert_agreement(scene, path, tmp_path):
+    """Stock Mitsuba's render of the export ``path`` agrees with oceanboat's of ``scene``, per region."""
+    result = _agreement(scene, path, tmp_path)
+    for name, entry in result.items():
+        assert entry["pixels"] > 100, name
+        assert check.agrees(entry), (name, entry)
 
 
 def test_baked_normals_are_the_plugins(mi, exported):
@@ -245,33 +219,104 @@ def test_textures_travel_with_the_export(mi, tmp_path):
     assert mi.load_file(str(path)) is not None
 
 
-def test_stock_mitsuba_renders_the_exported_spectral_sea(mi, tmp_path):
-    """The spectral sea exports as flat rings with the plugin's own normals and roughness baked
-    (stock normalmap over a Beckmann roughdielectric, α isotropic = √(σu² + σc²)); stock
-    Mitsuba renders it. Stated differences: no displaced geometry (the long waves are only
-    in the normals), isotropic roughness. The water's mean agrees within 10 % and the sky's
-    within 1 % (measured at 128×72, 36 spp: see the closing note of issue 10)."""
-    from oceanboat.jobs.comparison import region_masks
-    from oceanboat.rendering.llvm import find_llvm
-    from oceanboat.rendering.outputs import display_rgb
-    from oceanboat.rendering.renderer import Renderer
+#: The spectral sea's agreement scene: the default (spectral sea, sunsky, the wake and its
+#: foam) with the seed boat and clear air (stock path has no aerial perspective).
+SPECTRAL = {**SIZE, "boat.model": "seed", "atmosphere.aerial_perspective": False}
 
-    scene = apply_overrides(_default_scene(), {**SIZE, "boat.model": "seed", "atmosphere.aerial_perspective": False,
-                                               "water.foam": False})
-    path = export.export_scene(scene, tmp_path / "out")
-    types = {e.get("type") for e in ET.parse(path).getroot().iter("bsdf")}
-    assert {"normalmap", "roughdielectric"} <= types
-    result = tmp_path / "stock.npy"
-    env = {**os.environ, "DRJIT_LIBLLVM_PATH": str(find_llvm())}
-    env.pop("PYTHONPATH", None)
-    run = subprocess.run([sys.executable, "-c", STOCK, str(path), str(result), str(SPP)],
-                         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
-    assert run.returncode == 0, run.stderr[-2000:]
-    stock = display_rgb(np.load(result)[..., :3])
-    renderer = Renderer(scene)
-    first = renderer.render(seed=1, spp=SPP)
-    ours = display_rgb(first.image)
-    masks = region_masks(scene, first.layers, renderer.mi)
-    assert np.isfinite(stock).all()
-    assert stock[masks["sky"]].mean() == pytest.approx(ours[masks["sky"]].mean(), rel=0.01)
-    assert stock[masks["water"]].mean() == pytest.approx(ours[masks["water"]].mean(), rel=0.10)
+
+@pytest.fixture(scope="module")
+def exported_sea(mi, tmp_path_factory):
+    out = tmp_path_factory.mktemp("export_sea")
+    scene = apply_overrides(_default_scene(), SPECTRAL)
+    return scene, export.export_scene(scene, out)
+
+
+def test_the_spectral_sea_exports_as_the_renderers_mesh(mi, exported_sea):
+    from oceanboat.sea.mesh import earth_drop
+
+    """The PLYs hold the renderer's own displaced, round-Earth vertices and all its triangles."""
+    scene, path = exported_sea
+    ocean, frame = ms._spectral_sea(scene)
+    root = ET.parse(path).getroot()
+    names = [e.get("value") for e in root.iter("string") if e.get("name") == "filename"
+             and e.get("value").startswith("meshes/water")]
+    assert "meshes/water_far.ply" in names and len(names) >= 3
+    types = {e.get("type") for e in root.iter("bsdf")}
+    assert {"blendbsdf", "normalmap", "roughdielectric", "twosided"} <= types
+    alphas = {e.get("name") for e in root.iter("texture")}
+    assert {"alpha_u", "alpha_v", "normalmap", "weight"} <= alphas
+    faces, vertices = 0, set()
+    for name in names:
+        mesh = mi.load_dict({"type": "ply", "filename": str(path.parent / name)})
+        params = mi.traverse(mesh)
+        faces += mesh.face_count()
+        vertices.update(map(tuple, np.array(params["vertex_positions"]).reshape(-1, 3)))
+    assert faces == len(frame.faces)
+    assert vertices == set(map(tuple, frame.positions))  # the very float32 vertices
+    edge = np.hypot(*frame.texcoords.T).max()
+    assert frame.positions[:, 1].min() < -0.99 * earth_drop(edge)  # the far sea curves down with the Earth
+
+
+def test_baked_sea_maps_are_the_plugins_at_the_camera_rays_hits(mi, exported_sea):
+    """At the points the camera sees, stock normalmap's perturbed normal (decoded in the frame
+    Mitsuba gives the exported triangle) and the baked α_u, α_v are spectral_water's own."""
+    from oceanboat.sea import surface
+    from oceanboat.sea.mesh import locate
+
+    scene, path = exported_sea
+    ours_scene = mi.load_dict({"type": "scene", "water": ms.spectral_water_mesh(mi, scene)})
+    shapes, maps = {"type": "scene"}, {}
+    for shape in ET.parse(path).getroot().iter("shape"):
+        if shape.get("id", "").startswith("water_"):
+            shapes[shape.get("id")] = {"type": "ply", "face_normals": True,
+                                       "filename": str(path.parent / shape[0].get("value"))}
+            maps[shape.get("id")] = {t.get("name"): str(path.parent / t.find("string").get("value"))
+                                     for t in shape.iter("texture")}
+    stock_scene = mi.load_dict(shapes)
+    sensor = mi.load_dict(ms.sensor_dict(mi, scene))
+    h, w = scene.render.height, scene.render.width
+    ys, xs = np.meshgrid(np.arange(h // 2, h), np.arange(w), indexing="ij")
+    uv = mi.Point2f(((xs.ravel() + 0.5) / w).astype(np.float32), ((ys.ravel() + 0.5) / h).astype(np.float32))
+    ray, _ = sensor.sample_ray(0.0, 0.5, uv, mi.Point2f(0.5, 0.5))
+    ours, theirs = ours_scene.ray_intersect(ray), stock_scene.ray_intersect(ray)
+    # The normal before the view-dependent mirroring of one facing away from the viewer
+    # (the plugin's and stock normalmap's flip_invalid_normals, the same at render time).
+    gx, gz, un_u, un_c = (np.array(v) for v in ours_scene.shapes()[0].bsdf().slopes(ours)[:4])
+    expected = np.stack([-gx, np.ones_like(gx), -gz], axis=-1)
+    expected /= np.linalg.norm(expected, axis=1, keepdims=True)
+    expected_alpha = np.sqrt(2.0 * np.stack([un_u, un_c], axis=-1))
+    got, got_alpha = np.zeros_like(expected), np.zeros_like(expected_alpha)
+    seen = np.zeros(len(expected), bool)
+    for shape in stock_scene.shapes():
+        mine = np.array(theirs.shape == mi.ShapePtr(shape)) & np.array(theirs.is_valid())
+        if not mine.any():
+            continue
+        tex = {name: mi.load_dict({"type": "bitmap", "filename": f, "raw": True, "filter_type": "bilinear",
+                                   "wrap_mode": "clamp"}) for name, f in maps[shape.id()].items()}
+        normal = 2.0 * np.array(tex["normalmap"].eval(theirs)).T - 1.0
+        normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+        world = np.array(theirs.sh_frame.to_world(mi.Vector3f(*normal.T.astype(np.float32)))).T
+        got[mine] = world[mine]
+        got_alpha[mine] = np.stack([np.array(tex["alpha_u"].eval_1(theirs)),
+                                    np.array(tex["alpha_v"].eval_1(theirs))], axis=-1)[mine]
+        seen |= mine
+    assert seen.sum() > 1000 and np.allclose(np.array(ours.p).T[seen], np.array(theirs.p).T[seen], atol=1e-3)
+    angle = np.arccos(np.clip(np.sum(got[seen] * expected[seen], axis=1), -1.0, 1.0))
+    # Texels within one of a triangle's edge blend its frame with the neighbour's (the normals
+    # are stored in the triangle's frame, where stock normalmap perturbs it): the error is there.
+    _, bary = locate(surface.grid_for(scene.camera.position[1]), *np.array(ours.uv)[:, seen])
+    inner = bary.min(axis=1) > 0.1
+    rms, rms_inner = np.sqrt(np.mean(angle ** 2)), np.sqrt(np.mean(angle[inner] ** 2))
+    print(f"rms angle {rms:.2e} rad ({rms_inner:.2e} inside the triangles), max {angle.max():.2e}")
+    assert rms < 1e-2 and rms_inner < 2e-3 and inner.sum() > 0.3 * seen.sum()  # rad
+    np.testing.assert_allclose(got_alpha[seen], expected_alpha[seen], rtol=0.02)
+
+
+def test_stock_mitsuba_renders_the_exported_spectral_sea_like_oceanboat_path(mi, exported_sea, tmp_path):
+    """The spectral sea (the renderer's displaced round-Earth mesh; its normals, anisotropic
+    roughness and wake foam baked: stock blendbsdf of normalmap over roughdielectric and a
+    two-sided diffuse), the sunsky (sky.exr: sky_map's radiance on 8× its rows), the seed boat:
+    within noise in every region, the horizon band included. The export of issue 10's first
+    round (flat rings, isotropic α, the coarse sky.exr) failed this: water 2.8× the noise,
+    its mean +6 %."""
+    _assert_agreement(*exported_sea, tmp_path)

@@ -12,12 +12,26 @@
 * ``meshes/boat_hull.ply``, ``boat_mast.ply``, ``boat_sail.ply``: the boat
   (positions, normals, uv), and ``meshes/water_ring_K.ply``, ``water_far.ply``;
 * ``textures/water_normal_K.exr``: the water's normals, baked (or
-  ``water_height_K.exr``, its height, with ``water_map="bumpmap"``);
+  ``water_height_K.exr``, its height, with ``water_map="bumpmap"``); for the
+  spectral sea also ``water_alpha_u_K.exr``, ``water_alpha_v_K.exr`` (its
+  anisotropic roughness) and ``water_foam_K.exr`` (its foam cover, when on);
 * copies of the hull and sail textures, if any; an imported glTF boat's texture
   maps (``boat.model = "mesh"``) as PNGs, ``textures/boat_meshK.png`` (colour,
   sRGB) and ``boat_meshK_roughness.png``, ``boat_meshK_metallic.png`` (raw).
 
-**Water.** oceanboat's ``perlin_water`` evaluates its noise in the kernel at
+This module writes the XML; the meshes and bitmaps it names are written by
+:mod:`oceanboat.jobs.export_assets` (its names are re-exported here).
+
+**The spectral sea** (``water.model = "spectral"``, the default) is written
+as the very mesh the renderer draws (displaced, on the round Earth), cut into
+bands, each with the plugin's normals, anisotropic roughness and foam cover
+baked into bitmaps over its square: stock ``blendbsdf`` (foam) of
+``normalmap`` over Beckmann ``roughdielectric`` with ``alpha_u`` / ``alpha_v``
+textures and a two-sided ``diffuse``; see :mod:`oceanboat.jobs.export_assets`
+for how, and docs/spectral_sea.md for what stock Mitsuba's render then agrees
+with.
+
+**The noise water.** oceanboat's ``perlin_water`` evaluates its noise in the kernel at
 the world position, over an unbounded sea, and fades out octaves finer than
 the pixel footprint. A bitmap cannot cover an unbounded sea, so the export
 bakes the height field a·H(x, z) (:mod:`oceanboat.sea.noise`, the same lattices,
@@ -66,8 +80,11 @@ recent libLLVM (see :func:`oceanboat.rendering.llvm.find_llvm`).
 
 from __future__ import annotations
 
-import math
+import json
+import os
 import shutil
+import tempfile
+import uuid
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -76,6 +93,21 @@ import numpy as np
 from oceanboat._version import __version__
 from oceanboat.boat.mount import world_scene
 from oceanboat.boat.scene_boat import fleet_scenes
+from oceanboat.jobs import cleanup
+from oceanboat.jobs import export_assets as assets
+from oceanboat.jobs.export_assets import (  # noqa: F401 (moved there; the old names keep working)
+    MAX_RINGS,
+    RING0_MIN,
+    RING0_PER_HEIGHT,
+    RING_RESOLUTION,
+    TEXELS_PER_FOOTPRINT,
+    WATER_MAPS,
+    WaterPiece,
+    fade_distance,
+    plugin_normals,
+    ring_layout,
+    water_height,
+)
 from oceanboat.jobs.frames import FolderLock
 from oceanboat.rendering import mitsuba_scene as ms
 from oceanboat.rendering import outputs
@@ -83,154 +115,11 @@ from oceanboat.rendering.progress import progress_bar
 from oceanboat.rendering.renderer import _check_scene
 from oceanboat.rendering.runtime import load_mitsuba
 from oceanboat.rendering.sampling import multijitter_round_up
-from oceanboat.scene.errors import ParameterError
+from oceanboat.scene.errors import OceanboatError, ParameterError
 from oceanboat.scene.model import Scene, portable_dict
-from oceanboat.sea import flat_mesh as sea_mesh
-from oceanboat.sea.noise import octave_lattices, octave_noise
-from oceanboat.sea.water import FADE_END, FADE_START, MIN_COS, octave_drift
 
-#: Stock adapters the water rings can use (see the module docstring).
-WATER_MAPS = ("normalmap", "bumpmap")
-#: Texels per side of a ring bitmap: limits.
-RING_RESOLUTION = (64, 2048)
-#: Texels per camera pixel footprint at ring 1's inner edge (there, footprint / texel =
-#: footprint_per_metre · N). With 1.5 the bilinear normals left the near water 1.4× the
-#: noise from oceanboat's path render at 128×72, 4096 spp; with 6, within it (1.05×).
-TEXELS_PER_FOOTPRINT = 6.0
-#: Most rings (the last ends at R₀·2^(MAX_RINGS−1)).
-MAX_RINGS = 10
-#: Smallest half-size of ring 0 [m], and its ratio to the camera height.
-RING0_MIN, RING0_PER_HEIGHT = 4.0, 4.0
-
-
-# -- the water's height field -------------------------------------------------------------------
-
-def water_height(water: dict, x: np.ndarray, z: np.ndarray) -> np.ndarray:
-    """The height [m] y = Σ_i a·p^i·fade_i·n_i(x, z) of ``perlin_water`` at world (x, z).
-
-    Parameters
-    ----------
-    water
-        The ``perlin_water`` dict (:func:`oceanboat.rendering.mitsuba_scene.water_bsdf`).
-        Its camera and ``footprint_per_metre`` (0: none) set the far-field fading,
-        as in the plugin: the footprint d·fpm / max(|y_cam|/d, MIN_COS) at distance d.
-    x, z
-        World coordinates [m] (north, east), arrays of one shape.
-    """
-    stretch = (water["stretch_along"], water["stretch_across"])
-    drift = octave_drift(water["time"], octaves=water["octaves"], frequency=water["frequency"],
-                         stretch=stretch)
-    origin = (water["camera_x"], water["camera_z"])
-    lattices = octave_lattices(octaves=water["octaves"], persistence=water["persistence"],
-                               frequency=water["frequency"], seed=water["seed"],
-                               angle_deg=water["wind_angle"], stretch=stretch, drift=drift,
-                               origin=origin)
-    dx = np.asarray(x, dtype=np.float64) - origin[0]
-    dz = np.asarray(z, dtype=np.float64) - origin[1]
-    footprint = np.zeros(np.broadcast(dx, dz).shape)
-    if water["footprint_per_metre"] > 0.0:
-        height = abs(water["camera_y"])
-        dist = np.maximum(np.sqrt(dx ** 2 + height ** 2 + dz ** 2), 1e-6)
-        footprint = dist * water["footprint_per_metre"] / np.maximum(height / dist, MIN_COS)
-    total = np.zeros_like(footprint)
-    for lat in lattices:
-        t = np.clip((footprint * lat.wavenumber - FADE_START) / (FADE_END - FADE_START), 0, 1)
-        weight = water["amplitude"] * lat.weight * (1.0 - t * t * (3.0 - 2.0 * t))
-        if np.any(weight > 0):
-            total += weight * octave_noise(lat, dx, dz, kind=water["noise"],
-                                           smoothing=water["smoothing"])
-    return total
-
-
-def plugin_normals(mi, water: dict, x: np.ndarray, z: np.ndarray) -> np.ndarray:
-    """``perlin_water``'s own normals [unit, world (x, y, z), last axis] at world (x, z) [m].
-
-    Evaluated by the plugin's kernel (its ``height_gradient``, with the far-field
-    fading of each point), so the bake is exactly what oceanboat renders. These
-    are the normals before the view-dependent flip of a normal facing away from
-    the viewer, which stock ``normalmap`` (``flip_invalid_normals``) and the
-    plugin both apply at render time.
-    ``mi`` has a variant set and oceanboat's plugins registered.
-    """
-    import drjit as dr
-
-    bsdf = mi.load_dict(water)
-    si = dr.zeros(mi.SurfaceInteraction3f, x.size)
-    si.p = mi.Point3f(x.astype(np.float32).ravel(), 0.0, z.astype(np.float32).ravel())
-    gx, gz = (np.array(g, dtype=np.float64).reshape(x.shape) for g in bsdf.height_gradient(si))
-    normal = np.stack([-gx, np.ones_like(gx), -gz], axis=-1)
-    return normal / np.linalg.norm(normal, axis=-1, keepdims=True)
-
-
-def spectral_maps(mi, water: dict, x: np.ndarray, z: np.ndarray, origin) -> tuple[np.ndarray, np.ndarray]:
-    """``spectral_water``'s own normals (…, 3) [world] and isotropic roughness α (…) at world (x, z).
-
-    Evaluated by the plugin's kernel at texture coordinates (x, z) − ``origin``, as the
-    sea mesh carries them. Stock ``roughdielectric`` under ``normalmap`` aligns α_u with
-    the ring's +x, not with the wind, so the export uses the isotropic
-    α = √(σu² + σc²) of the unresolved slopes (a stated difference).
-    """
-    import drjit as dr
-
-    bsdf = mi.load_dict(water)
-    si = dr.zeros(mi.SurfaceInteraction3f, x.size)
-    si.p = mi.Point3f(x.astype(np.float32).ravel(), 0.0, z.astype(np.float32).ravel())
-    si.uv = mi.Point2f((x - origin[0]).astype(np.float32).ravel(), (z - origin[1]).astype(np.float32).ravel())
-    si.n = mi.Normal3f(0.0, 1.0, 0.0)
-    si.sh_frame = mi.Frame3f(mi.Vector3f(1.0, 0.0, 0.0), mi.Vector3f(0.0, 0.0, -1.0), mi.Vector3f(0.0, 1.0, 0.0))
-    si.wi = mi.Vector3f(0.0, 0.0, 1.0)
-    gx, gz, un_u, un_c = (np.array(g, dtype=np.float64).reshape(x.shape) for g in bsdf.slopes(si)[:4])
-    normal = np.stack([-gx, np.ones_like(gx), -gz], axis=-1)
-    return normal / np.linalg.norm(normal, axis=-1, keepdims=True), np.sqrt(un_u + un_c)
-
-
-def fade_distance(water: dict, camera_height: float) -> float:
-    """Distance [m] beyond which the plugin's fading has removed every octave (camera rays)."""
-    fpm = water["footprint_per_metre"]
-    if fpm <= 0.0:
-        return math.inf
-    if water["type"] == "spectral_water":
-        # The longest band fades out at footprint·k_mid/2π = FADE_END.
-        slowest = water["k_mid_0"] / (2.0 * math.pi)
-        return math.sqrt(FADE_END * max(abs(camera_height), 1e-3) / (fpm * slowest))
-    slowest = water["frequency"] * min(water["stretch_along"], water["stretch_across"])
-    # The fade uses each octave's largest wavenumber ≥ this; footprint·k ≥ FADE_END kills it.
-    return math.sqrt(FADE_END * max(abs(camera_height), 1e-3) / (fpm * slowest))
-
-
-def ring_layout(scene: Scene, water: dict) -> tuple[list[float], int]:
-    """Outer half-sizes [m] of the water rings and the texels per ring side."""
-    height = abs(scene.camera.position[1])
-    r0 = max(RING0_MIN, RING0_PER_HEIGHT * height)
-    fpm = water["footprint_per_metre"]
-    low, high = RING_RESOLUTION
-    wanted = TEXELS_PER_FOOTPRINT / fpm if fpm > 0 else high
-    n = int(min(high, max(low, 2 ** math.ceil(math.log2(max(wanted, 1.0))))))
-    limit = fade_distance(water, height)
-    radii = [r0]
-    while len(radii) < MAX_RINGS and radii[-1] < limit:
-        radii.append(radii[-1] * 2.0)
-    return radii, n
-
-
-# -- files ---------------------------------------------------------------------------------------
-
-def _write_ply(path: Path, vertices: np.ndarray, faces: np.ndarray,
-               uv: np.ndarray | None = None) -> None:
-    """A binary little-endian PLY (trimesh's writer) with positions, optional uv (as float
-    vertex properties ``u``, ``v``, which Mitsuba's ``ply`` reads), and triangles."""
-    import trimesh
-
-    attributes = {} if uv is None else {"u": np.asarray(uv[:, 0], dtype=np.float32),
-                                        "v": np.asarray(uv[:, 1], dtype=np.float32)}
-    mesh = trimesh.Trimesh(np.asarray(vertices, dtype=np.float32), np.asarray(faces),
-                           process=False, vertex_attributes=attributes)
-    outputs.atomic_write_bytes(path, mesh.export(file_type="ply", encoding="binary"))
-
-
-def _save_bitmap(mi, path: Path, pixels: np.ndarray) -> None:
-    bitmap = mi.Bitmap(np.ascontiguousarray(pixels, dtype=np.float32))
-    outputs.atomic_write(path, lambda tmp: bitmap.write(str(tmp)))
+#: The water's files, in :mod:`oceanboat.jobs.export_assets` (re-exported: the old names keep working).
+_write_ply, _save_bitmap, _copy_texture = assets.write_ply, assets.save_bitmap, assets.copy_texture
 
 
 # -- XML helpers ---------------------------------------------------------------------------------
@@ -326,110 +215,77 @@ def _sensor_xml(root, mi, scene: Scene) -> None:
 
 
 def _water_xml(root, mi, scene: Scene, out: Path, water_map: str) -> None:
-    spectral = scene.water.model == "spectral"
-    if spectral:
-        from oceanboat.sea import surface
-
-        ocean = surface.ocean_for(scene)
-        frame = surface.sea_frame(ocean, scene.camera.position, scene.water.time)
-        water = ms.spectral_water_bsdf(mi, scene, ocean, frame)
-        water_map = "normalmap"
+    """The sea's shapes: the spectral sea's bands or the noise water's rings (:mod:`.export_assets`)."""
+    if scene.water.model == "spectral":
+        pieces = assets.spectral_sea_pieces(mi, scene, out)
     else:
-        water = ms.water_bsdf(scene)
-    cx, cy, cz = (float(c) for c in scene.camera.position)
-    radii, n = ring_layout(scene, water)
-    inner = 0.0
-    for k, outer in enumerate(radii):
-        texel = 2.0 * outer / n
-        centres = (np.arange(n) + 0.5) * texel - outer
-        zz, xx = np.meshgrid(cz + centres, cx + centres, indexing="ij")  # row = v = z
-        vertices, faces = sea_mesh.square_annulus(cx, cz, inner, outer)
-        uv = np.column_stack([(vertices[:, 0] - (cx - outer)) / (2.0 * outer),
-                              (vertices[:, 2] - (cz - outer)) / (2.0 * outer)])
-        mesh_name = f"meshes/water_ring_{k}.ply"
-        _write_ply(out / mesh_name, vertices, faces, uv)
-        shape = _el(root, "shape", type="ply", id=f"water_ring_{k}")
-        _el(shape, "string", name="filename", value=mesh_name)
-        _el(shape, "boolean", name="face_normals", value="true")
-        if water_map == "bumpmap":
-            height = water_height(water, xx, zz)
-            tex_name = f"textures/water_height_{k}.exr"
-            _save_bitmap(mi, out / tex_name, height[..., None])
-            adapter = _el(shape, "bsdf", type="bumpmap")
-            tex = _el(adapter, "texture", type="bitmap", name="height")
-        else:
-            if spectral:
-                normal, alpha = spectral_maps(mi, water, xx, zz, frame.origin)
-                alpha_name = f"textures/water_alpha_{k}.exr"
-                _save_bitmap(mi, out / alpha_name, alpha[..., None])
-            else:
-                normal = plugin_normals(mi, water, xx, zz)
-            # normalmap's values are in the ring's shading frame: s = dp_du = +x,
-            # t = n × s = −z, n = +y (measured on these meshes), encoded (n + 1)/2.
-            local = np.stack([normal[..., 0], -normal[..., 2], normal[..., 1]], axis=-1)
-            tex_name = f"textures/water_normal_{k}.exr"
-            _save_bitmap(mi, out / tex_name, 0.5 * (local + 1.0))
-            adapter = _el(shape, "bsdf", type="normalmap")
-            tex = _el(adapter, "texture", type="bitmap", name="normalmap")
-        _el(tex, "string", name="filename", value=tex_name)
-        _el(tex, "boolean", name="raw", value="true")
-        _el(tex, "string", name="filter_type", value="bilinear")
-        _el(tex, "string", name="wrap_mode", value="clamp")
-        if water_map == "bumpmap":
+        pieces = assets.noise_water_pieces(mi, scene, out, water_map)
+    for piece in pieces:
+        _piece_xml(root, piece, scene.water.ior)
+
+
+def _piece_xml(root, piece: assets.WaterPiece, ior: float) -> None:
+    """One water shape: its PLY (face normals) and its stock BSDF, foam blended over it."""
+    shape = _el(root, "shape", type="ply", id=piece.id)
+    _el(shape, "string", name="filename", value=piece.mesh)
+    _el(shape, "boolean", name="face_normals", value="true")
+    parent = shape
+    if piece.foam is not None:  # (1 − c)·water + c·foam, the plugin's mixture
+        parent = _el(shape, "bsdf", type="blendbsdf")
+        _float_or_texture(parent, "weight", piece.foam)
+    if piece.normalmap is not None or piece.heightmap is not None:
+        bump = piece.heightmap is not None
+        adapter = _el(parent, "bsdf", type="bumpmap" if bump else "normalmap")
+        _float_or_texture(adapter, "height" if bump else "normalmap",
+                          piece.heightmap if bump else piece.normalmap)
+        if bump:
             _el(adapter, "float", name="scale", value="1.0")
         # Both adapters (3.9.1) by default multiply every sample by the bump-
         # terminator shadowing term of Estevez et al. (2019), 2/(1 + sqrt(1 +
         # α²tan²θ_o)) with α² = tan²θ_n/8: 1.7 % darker grazing reflections at
-        # 14–50 m here, which perlin_water does not have.
+        # 14–50 m here, which perlin_water and spectral_water do not have.
         _el(adapter, "boolean", name="use_shadowing_function", value="false")
-        if spectral:
-            _rough_dielectric(adapter, scene.water.ior, alpha_name)
-        else:
-            _dielectric(adapter, scene.water.ior)
-        inner = outer
-    # Annuli of ratio ≤ 2 out to oceanboat's own sea edge: one annulus from tens of
-    # metres to 10⁶ m would be made of slivers whose float32 intersection is wrong
-    # by tens of metres (measured: rays hit the hole).
-    half = sea_mesh.sea_radii(cy)[-1]
-    steps = max(1, math.ceil(math.log2(half / inner)))
-    vertices, faces = sea_mesh.nested_annuli(cx, cz, list(np.geomspace(inner, half, steps + 1)))
-    _write_ply(out / "meshes/water_far.ply", vertices, faces)
-    shape = _el(root, "shape", type="ply", id="water_far")
-    _el(shape, "string", name="filename", value="meshes/water_far.ply")
-    _el(shape, "boolean", name="face_normals", value="true")
-    if spectral:
-        _rough_dielectric(shape, scene.water.ior, math.sqrt(water["sigma_u2"] + water["sigma_c2"]))
+        water = adapter
     else:
-        _dielectric(shape, scene.water.ior)
+        water = parent
+    if piece.alpha is None:
+        _dielectric(water, ior)
+    else:
+        _rough_dielectric(water, ior, piece.alpha)
+    if piece.foam is not None:
+        foam = _el(parent, "bsdf", type="twosided")  # the plugin's foam lights either side
+        _rgb(_el(foam, "bsdf", type="diffuse"), "reflectance", [piece.foam_albedo] * 3)
+
+
+def _float_or_texture(parent, name: str, value) -> None:
+    """A float parameter, or a raw bilinear clamped bitmap when ``value`` is a file name."""
+    if not isinstance(value, str):
+        _el(parent, "float", name=name, value=_num(value))
+        return
+    tex = _el(parent, "texture", type="bitmap", name=name)
+    _el(tex, "string", name="filename", value=value)
+    _el(tex, "boolean", name="raw", value="true")
+    _el(tex, "string", name="filter_type", value="bilinear")
+    _el(tex, "string", name="wrap_mode", value="clamp")
 
 
 def _rough_dielectric(parent, ior: float, alpha) -> None:
-    """Stock ``roughdielectric`` (Beckmann) with α a number or a bitmap's file name."""
+    """Stock ``roughdielectric`` (Beckmann), α a number, a bitmap's file name or a pair (α_u, α_v)."""
     bsdf = _el(parent, "bsdf", type="roughdielectric")
     _el(bsdf, "string", name="distribution", value="beckmann")
     _el(bsdf, "float", name="int_ior", value=_num(ior))
     _el(bsdf, "float", name="ext_ior", value="1.0")
-    if isinstance(alpha, str):
-        tex = _el(bsdf, "texture", type="bitmap", name="alpha")
-        _el(tex, "string", name="filename", value=alpha)
-        _el(tex, "boolean", name="raw", value="true")
-        _el(tex, "string", name="filter_type", value="bilinear")
-        _el(tex, "string", name="wrap_mode", value="clamp")
+    if isinstance(alpha, tuple):
+        _float_or_texture(bsdf, "alpha_u", alpha[0])
+        _float_or_texture(bsdf, "alpha_v", alpha[1])
     else:
-        _el(bsdf, "float", name="alpha", value=_num(alpha))
+        _float_or_texture(bsdf, "alpha", alpha)
 
 
 def _dielectric(parent, ior: float) -> None:
     bsdf = _el(parent, "bsdf", type="dielectric")
     _el(bsdf, "float", name="int_ior", value=_num(ior))
     _el(bsdf, "float", name="ext_ior", value="1.0")
-
-
-def _copy_texture(path, out: Path, name: str) -> str:
-    source = Path(path)
-    target = f"textures/{name}{source.suffix.lower()}"
-    outputs.atomic_write(out / target, lambda tmp: shutil.copyfile(source, tmp))
-    return target
 
 
 #: What an export folder holds: a folder of only these names is replaced whole.
@@ -470,29 +326,19 @@ def export_scene(scene: Scene, out_dir: str | Path, *, water_map: str = "normalm
     :func:`_export_into`; ``progress``: a bar on stderr over the export's
     steps (``None``: on a terminal; ``False``: never).
     """
-    import os
-    import tempfile
-
-
     _check_scene(scene)
     scene = world_scene(scene)  # a camera riding the boat or a buoy, in the world frame
     if water_map not in WATER_MAPS:
         raise ParameterError("export.water_map", water_map, "choice", choices=", ".join(WATER_MAPS))
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
-        from oceanboat.scene.errors import OceanboatError
-
         raise OceanboatError("not_a_folder", path=str(out))
     with FolderLock(out, beside=True):
         try:
             staging = Path(tempfile.mkdtemp(prefix=f".{out.resolve().name}.export-",
                                             dir=out.resolve().parent))
         except OSError as error:
-            from oceanboat.scene.errors import OceanboatError
-
             raise OceanboatError("output_dir", path=str(out), detail=error.strerror) from None
-        from oceanboat.jobs import cleanup
-
         cleanup.track(staging, "tree")
         try:
             umask = os.umask(0)
@@ -508,9 +354,6 @@ def export_scene(scene: Scene, out_dir: str | Path, *, water_map: str = "normalm
 
 def _swap_in(staging: Path, out: Path) -> None:
     """Put the finished export ``staging`` in the place of ``out`` (see :func:`export_scene`)."""
-    import os
-    import uuid
-
     def aside(path: Path) -> Path:
         return path.parent / f".{path.name}.old-{uuid.uuid4().hex[:8]}"
 
@@ -535,8 +378,6 @@ def _swap_in(staging: Path, out: Path) -> None:
             else:
                 os.replace(entry, target)
     except OSError as error:
-        from oceanboat.scene.errors import OceanboatError
-
         raise OceanboatError("output_dir", path=str(out), detail=error.strerror or str(error)) from None
 
 
@@ -579,7 +420,7 @@ def _export_steps(scene: Scene, out: Path, water_map: str, step) -> Path:
     _el(integrator, "integer", name="max_depth", value=scene.render.max_depth)
     _sensor_xml(root, mi, scene)
 
-    _save_bitmap(mi, out / "sky.exr", light.environment)
+    _save_bitmap(mi, out / "sky.exr", assets.sky_bitmap(mi, light))
     sky = _el(root, "emitter", type="envmap", id="sky")
     _el(sky, "string", name="filename", value="sky.exr")
 
@@ -616,13 +457,9 @@ def _as_path(scene: Scene) -> Scene:
 
 def _boat_xml(root, mi, scene: Scene, out: Path, prefix: str) -> None:
     """The scene's boat: a PLY per render shape (``meshes/{prefix}{part}.ply``) with its stock BSDF."""
-    meshes = ms.boat_shapes(scene)
     bsdfs = ms.boat_bsdfs(scene.replace("render.integrator", "path")
                           .replace("render.boat_bsdf", "microfacet"), stock_only=True)
-    for part in ms.boat_parts(scene):
-        mesh = ms.to_mi_mesh(mi, f"{prefix}{part}", meshes[part], {"type": "diffuse"})
-        name = f"meshes/{prefix}{part}.ply"
-        outputs.atomic_write(out / name, lambda tmp, m=mesh: m.write_ply(str(tmp)))
+    for part, name in assets.write_boat_meshes(mi, scene, out, prefix).items():
         shape = _el(root, "shape", type="ply", id=f"{prefix}{part}")
         _el(shape, "string", name="filename", value=name)
         _bsdf_xml(shape, bsdfs[part], out, f"{prefix}{part}")
@@ -636,9 +473,6 @@ def _boat_xml(root, mi, scene: Scene, out: Path, prefix: str) -> None:
 
 def _write_manifest(out: Path, scene: Scene) -> None:
     """``manifest.json`` (what each file is, the scene and its seed) and ``render.sh``."""
-    import json
-
-
     files = {"scene.xml": "the Mitsuba 3 scene (stock plugins only; paths relative)",
              "sky.exr": "the baked environment: sky above the horizon, deep water below",
              "render.sh": "how to render it with stock Mitsuba: sh render.sh [PYTHON]",
@@ -666,13 +500,18 @@ def sky_note(scene: Scene) -> str:
 
     oceanboat's ``sky_map`` emitter adds a horizon band (0–2.8°, rows even in
     √(sin e)) to the map, where Hosek–Wilkie's radiance rises like √(sin e);
-    stock ``envmap`` interpolates ``sky.exr`` bilinearly there (docs/sky.md).
+    the export evaluates ``sky_map`` on a lat-long of 8× its rows
+    (:func:`oceanboat.jobs.export_assets.sky_bitmap`), which stock ``envmap``
+    interpolates bilinearly: measured on the default sky, 0.3 % off on average
+    (2.8 % at most) in the first 0.35° above the horizon, ≤ 0.03 % above
+    (the map alone was 4.2 %, up to 7.5 %).
     """
     if scene.sky.model != "sunsky":
         return ""
-    return ("<!-- Difference from oceanboat: within 2.8 degrees of the horizon the sky is "
-            "sky.exr interpolated bilinearly by stock envmap (up to about 9 % off sunsky in the "
-            "first 0.35 degrees); oceanboat's sky_map emitter adds a horizon band there. -->\n")
+    return ("<!-- Difference from oceanboat: within 2.8 degrees of the horizon oceanboat's sky_map "
+            "emitter reads a horizon band; here sky.exr holds that emitter's radiance on 8x its map's "
+            "rows, interpolated bilinearly by stock envmap (0.3 % off on average, 2.8 % at most, in "
+            "the first 0.35 degrees above the horizon; under 0.03 % above). -->\n")
 
 
 def haze_note(scene: Scene) -> str:

@@ -133,5 +133,65 @@ def geometry_weights(spacing: np.ndarray, k_mid) -> np.ndarray:
     return 1.0 - t * t * (3.0 - 2.0 * t)
 
 
+def locate(grid: PolarGrid, x, z) -> tuple[np.ndarray, np.ndarray]:
+    """The triangle of ``grid`` under each undisplaced offset (x, z) [m] and its barycentrics.
+
+    Parameters
+    ----------
+    grid
+        A :func:`polar_grid`.
+    x, z
+        Offsets from the grid's centre [m], arrays of one shape (…).
+
+    Returns
+    -------
+    face : (…) int64
+        Index into ``grid.faces`` (−1 outside the grid).
+    barycentric : (…, 3) float
+        Weights of the face's three vertices (they sum to 1), so that a per-vertex
+        quantity q at the point is Σ_i b_i q[faces[face, i]] — the linear interpolation
+        Mitsuba applies to vertex attributes over that triangle.
+
+    The cells' outer edges are chords, not arcs: a point just inside a ring's circle
+    may lie in the next cell out, so the cells one ring in and out are tried too.
+    """
+    x, z = np.asarray(x, dtype=float), np.asarray(z, dtype=float)
+    segments = int(np.count_nonzero(grid.radii == grid.radii[1]))
+    rings = grid.radii[1::segments]
+    r = np.hypot(x, z).ravel()
+    spoke = (np.floor(np.mod(np.arctan2(z, x).ravel(), 2.0 * np.pi) / (2.0 * np.pi / segments))
+             .astype(np.int64) % segments)
+    ring = np.searchsorted(rings, r, side="right") - 1  # −1 inside the first ring (the fan)
+    face = np.full(r.shape, -1, dtype=np.int64)
+    bary = np.zeros(r.shape + (3,))
+    px, pz = x.ravel(), z.ravel()
+    for dj in (0, -1, 1):
+        j = ring + dj
+        for half in (0, 1):
+            todo = (face < 0) & (j >= -1) & (j < len(rings) - 1) & ((j >= 0) | (half == 0))
+            if not todo.any():
+                continue
+            jj, ss = j[todo], spoke[todo]
+            index = np.where(jj < 0, ss, segments + jj * 2 * segments + half * segments + ss)
+            corners = grid.offsets[grid.faces[index].astype(np.int64)]  # (n, 3, 2)
+            b = _barycentric(corners, px[todo], pz[todo])
+            inside = b.min(axis=1) >= -1e-9
+            hit = np.flatnonzero(todo)[inside]
+            face[hit] = index[inside]
+            bary[hit] = b[inside]
+    return face.reshape(x.shape), bary.reshape(x.shape + (3,))
+
+
+def _barycentric(corners: np.ndarray, x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Barycentric coordinates (n, 3) of points (x, z) in triangles ``corners`` (n, 3, 2)."""
+    a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
+    e1, e2 = b - a, c - a
+    d = np.stack([x - a[:, 0], z - a[:, 1]], axis=1)
+    det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    b1 = (d[:, 0] * e2[:, 1] - d[:, 1] * e2[:, 0]) / det
+    b2 = (e1[:, 0] * d[:, 1] - e1[:, 1] * d[:, 0]) / det
+    return np.stack([1.0 - b1 - b2, b1, b2], axis=1)
+
+
 __all__ = ["EARTH_RADIUS", "PolarGrid", "earth_drop", "geometry_weights", "horizon_dip",
-           "horizon_distance", "polar_grid", "ring_radii"]
+           "horizon_distance", "locate", "polar_grid", "ring_radii"]
