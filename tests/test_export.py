@@ -232,11 +232,11 @@ def exported_sea(mi, tmp_path_factory):
 
 
 def test_the_spectral_sea_exports_as_the_renderers_mesh(mi, exported_sea):
+    """The PLYs hold the renderer's own displaced, round-Earth vertices and all its triangles."""
     from oceanboat.sea.mesh import earth_drop
 
-    """The PLYs hold the renderer's own displaced, round-Earth vertices and all its triangles."""
     scene, path = exported_sea
-    ocean, frame = ms._spectral_sea(scene)
+    _, frame = ms._spectral_sea(scene)
     root = ET.parse(path).getroot()
     names = [e.get("value") for e in root.iter("string") if e.get("name") == "filename"
              and e.get("value").startswith("meshes/water")]
@@ -317,6 +317,6 @@ def test_stock_mitsuba_renders_the_exported_spectral_sea_like_oceanboat_path(mi,
     roughness and wake foam baked: stock blendbsdf of normalmap over roughdielectric and a
     two-sided diffuse), the sunsky (sky.exr: sky_map's radiance on 8× its rows), the seed boat:
     within noise in every region, the horizon band included. The export of issue 10's first
-    round (flat rings, isotropic α, the coarse sky.exr) failed this: water 2.8× the noise,
-    its mean +6 %."""
+    round (flat rings, isotropic α, the coarse sky.exr) fails this: water 2.3× the noise and
+    its mean +6.4 %, near water 2.8× and +10 %, horizon band 2.2× and −1.9 % (measured)."""
     _assert_agreement(*exported_sea, tmp_path)
