@@ -245,6 +245,14 @@ def test_the_spectral_sea_exports_as_the_renderers_mesh(mi, exported_sea):
     assert {"blendbsdf", "normalmap", "roughdielectric", "twosided"} <= types
     alphas = {e.get("name") for e in root.iter("texture")}
     assert {"alpha_u", "alpha_v", "normalmap", "weight"} <= alphas
+    from oceanboat.jobs.export_assets import FOAM_ALBEDO
+    from oceanboat.plugins.spectral_water import FOAM_ALBEDO as PLUGIN_FOAM_ALBEDO
+
+    foam = [[float(v) for v in rgb.get("value").split()] for shape in root.iter("shape")
+            if shape.get("id").startswith("water_") for two in shape.iter("bsdf")
+            if two.get("type") == "twosided" for rgb in two.iter("rgb")]
+    assert FOAM_ALBEDO == PLUGIN_FOAM_ALBEDO
+    assert len(foam) == len(names) and np.all(np.array(foam) == FOAM_ALBEDO)
     faces, vertices = 0, set()
     for name in names:
         mesh = mi.load_dict({"type": "ply", "filename": str(path.parent / name)})

@@ -37,6 +37,16 @@ The last band's bitmaps are coarse (the sea there is flat, its normal the
 vertical in the slightly curved triangles' frames, its α the whole Cox–Munk
 budget); its foam, whose patches are far below a pixel there, is their mean
 cover (:func:`mean_foam_cover`), a constant.
+
+What differs from ``spectral_water`` (measured in docs/spectral_sea.md, "Known
+limits"): bilinear texels, which within one texel of a triangle's edge blend the
+normal stored in that triangle's frame with its neighbour's (where the wave
+geometry folds the triangles against each other, up to 0.09 rad; rms 6·10⁻³ rad
+over the camera's hits at 128×72, 7·10⁻⁴ rad away from the edges); α_u along
+∂p/∂u, which the choppy displacement shears off the wind by a few degrees; the
+far whitecaps' mean cover. The side tests (which hemisphere ``wo`` lies in), the
+mirroring of a normal facing away from the viewer and the foam's Lambertian are
+those of the plugin: both shade with the triangle's face normal.
 """
 
 from __future__ import annotations
