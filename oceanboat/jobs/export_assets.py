@@ -391,13 +391,12 @@ def spectral_texels(mi, sea: _Sea, a: np.ndarray, b: np.ndarray, frames) -> dict
     face = np.where(outside, 0, face)
     corners = sea.grid.faces[face].astype(np.int64)
     p = np.einsum("...i,...ij->...j", bary, sea.frame.positions[corners].astype(np.float64))
-    wake = np.einsum("...i,...ij->...j", bary, sea.frame.wake[corners].astype(np.float64))
     si = dr.zeros(mi.SurfaceInteraction3f, ox.size)
     si.p = mi.Point3f(*(p[..., i].astype(np.float32).ravel() for i in range(3)))
     si.uv = mi.Point2f(ox.astype(np.float32).ravel(), oz.astype(np.float32).ravel())
-    gx, gz, un_u, un_c, jacobian = (np.array(v, dtype=np.float64).reshape(ox.shape)
-                                    for v in sea.bsdf.slopes(si)[:5])
-    gx, gz = gx + wake[..., 0], gz + wake[..., 2]
+    # The plugin's slopes hold the wake's (its ``wake`` image at si.uv), the last its foam trail.
+    gx, gz, un_u, un_c, jacobian, trail = (np.array(v, dtype=np.float64).reshape(ox.shape)
+                                           for v in sea.bsdf.slopes(si))
     world = np.stack([-gx, np.ones_like(gx), -gz], axis=-1)
     world /= np.linalg.norm(world, axis=-1, keepdims=True)
     s, t, n = (f[face] for f in frames)
@@ -406,7 +405,7 @@ def spectral_texels(mi, sea: _Sea, a: np.ndarray, b: np.ndarray, frames) -> dict
     foam = np.zeros_like(gx)
     if sea.foam_on:
         x = np.clip((sea.threshold - jacobian) / max(sea.edge, 1e-6) + 0.5, 0.0, 1.0)
-        foam = np.maximum(x * x * (3.0 - 2.0 * x), np.clip(wake[..., 1], 0.0, 1.0))
+        foam = np.maximum(x * x * (3.0 - 2.0 * x), np.clip(trail, 0.0, 1.0))
     foam[outside] = 0.0
     return {"normal": local, "alpha_u": np.sqrt(2.0 * un_u), "alpha_v": np.sqrt(2.0 * un_c),
             "foam": foam}
