@@ -125,9 +125,6 @@ FUNCTION_LEVEL_IMPORTS_ALLOWED: dict[tuple[str, str], str] = {
     ("oceanboat/jobs/datasets.py", "oceanboat.sea.spectrum"): "another engineer's module, to hoist",
     ("oceanboat/jobs/datasets.py", "oceanboat.sea.surface"): "another engineer's module, to hoist",
     ("oceanboat/jobs/datasets.py", "oceanboat.jobs"): "another engineer's module, to hoist",
-    ("oceanboat/jobs/export.py", "oceanboat.sea"): "another engineer's module, to hoist",
-    ("oceanboat/jobs/export.py", "oceanboat.scene.errors"): "another engineer's module, to hoist",
-    ("oceanboat/jobs/export.py", "oceanboat.jobs"): "another engineer's module, to hoist",
 }
 
 
