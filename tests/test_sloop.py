@@ -333,3 +333,21 @@ def test_the_wires_are_cut_into_short_closed_pieces():
     assert along.max() <= sloop.WIRE_PIECE * p.length + 1e-9
     assert rigging.is_watertight and rigging.is_winding_consistent and rigging.volume > 0
     assert rigging.metadata["wires"] == 8 and len(rigging.faces) > 8 * 12
+
+
+def test_the_old_paths_still_hand_out_the_split_modules_names():
+    """``oceanboat.boat.sloop`` (and its alias ``oceanboat.sloop``) re-export the parts' modules,
+    and its ``STRICT`` is the flag the parts' checks read."""
+    import oceanboat.sloop as old
+    from oceanboat.boat import sloop_hull, sloop_lines, sloop_rig, sloop_shapes
+
+    assert old is sloop
+    for module in (sloop_lines, sloop_hull, sloop_rig, sloop_shapes):
+        for name, value in vars(module).items():
+            if callable(value) and getattr(value, "__module__", None) == module.__name__:
+                assert getattr(sloop, name) is value, (module.__name__, name)
+    assert sloop.STRICT is True and sloop_lines.STRICT is True  # the fixture set the old name
+    flat = sloop.build_hull(_params())[0].copy()
+    flat.faces = flat.faces[:-1]  # no longer closed
+    with pytest.raises(AssertionError, match="sloop hull"):
+        sloop_lines.check_closed(flat, "hull")

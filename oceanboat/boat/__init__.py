@@ -1,7 +1,10 @@
 """The boat: its geometry, its motion with the wind, its pose on the waves, its materials.
 
 * :mod:`oceanboat.boat.meshes` — the original's boat, buoyancy, placement and export;
-* :mod:`oceanboat.boat.hull`, :mod:`oceanboat.boat.sloop`, :mod:`oceanboat.boat.rig` — the sloop;
+* :mod:`oceanboat.boat.hull` — the original's hull;
+* :mod:`oceanboat.boat.sloop` (assembly, buoyancy) with :mod:`oceanboat.boat.sloop_lines`,
+  :mod:`oceanboat.boat.sloop_hull`, :mod:`oceanboat.boat.sloop_rig`,
+  :mod:`oceanboat.boat.sloop_shapes` and the meshing tools of :mod:`oceanboat.boat.rig` — the sloop;
 * :mod:`oceanboat.boat.mesh_boat` — a boat of your own mesh;
 * :mod:`oceanboat.boat.scene_boat` — the boat a scene describes;
 * :mod:`oceanboat.boat.wind` — speed, heel and boom from the wind;
