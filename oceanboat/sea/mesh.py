@@ -126,6 +126,47 @@ def polar_grid(camera_height: float, segments: int = SEGMENTS) -> PolarGrid:
     return PolarGrid(offsets, all_r, spacing, faces.astype(np.uint32))
 
 
+def ring_texture(grid: PolarGrid, values: np.ndarray) -> np.ndarray:
+    """Per-vertex ``values`` (V, C ≤ 4) of ``grid`` laid out as a (rings, spokes, 4) float32 image.
+
+    Row j holds ring j, column s spoke s (angle 2πs/spokes from +x toward +z); the
+    centre vertex is left out (:func:`ring_coordinates` reads ring 0 inside the first
+    ring). Unused channels are 0.
+    """
+    segments, rings = grid_shape(grid)
+    values = np.asarray(values, dtype=np.float32)
+    if values.ndim != 2 or values.shape[0] != len(grid.offsets) or values.shape[1] > 4:
+        raise ValueError(f"need one row of at most 4 values per vertex, not shape {values.shape}")
+    image = np.zeros((rings, segments, 4), dtype=np.float32)
+    image[..., :values.shape[1]] = values[1:].reshape(rings, segments, -1)
+    return image
+
+
+def grid_shape(grid: PolarGrid) -> tuple[int, int]:
+    """(spokes, rings) of ``grid``."""
+    segments = int(np.count_nonzero(grid.faces[:, 0] == 0))  # the centre fan: one face per spoke
+    return segments, (len(grid.offsets) - 1) // segments
+
+
+def ring_growth(grid: PolarGrid) -> tuple[float, float]:
+    """(radius of ring 0 [m], ratio of consecutive rings' radii) of ``grid``."""
+    segments, _ = grid_shape(grid)
+    return float(grid.radii[1]), float(grid.radii[1 + segments] / grid.radii[1])
+
+
+def ring_coordinates(x, z, inner: float, growth: float, segments: int, rings: int):
+    """Texture coordinates (u, v) in [0, 1] of :func:`ring_texture` at undisplaced (x, z) [m].
+
+    The numpy twin of what ``spectral_water`` computes per hit: ring index
+    j = log(r / inner) / log(growth) (clamped to the rings), spoke index θ·spokes/2π,
+    each + ½ for the texel centres.
+    """
+    r = np.maximum(np.hypot(x, z), inner)
+    ring = np.minimum(np.log(r / inner) / math.log(growth), rings - 1)
+    u = (np.arctan2(z, x) / (2.0 * math.pi) + 1.0 + 0.5 / segments) % 1.0
+    return u, (ring + 0.5) / rings
+
+
 def geometry_weights(spacing: np.ndarray, k_mid) -> np.ndarray:
     """Per-vertex weights (V, C) of the cascades in the geometry (see the module docstring)."""
     lo, hi = GEOMETRY_FADE
@@ -133,5 +174,66 @@ def geometry_weights(spacing: np.ndarray, k_mid) -> np.ndarray:
     return 1.0 - t * t * (3.0 - 2.0 * t)
 
 
-__all__ = ["EARTH_RADIUS", "PolarGrid", "earth_drop", "geometry_weights", "horizon_dip",
-           "horizon_distance", "polar_grid", "ring_radii"]
+def locate(grid: PolarGrid, x, z) -> tuple[np.ndarray, np.ndarray]:
+    """The triangle of ``grid`` under each undisplaced offset (x, z) [m] and its barycentrics.
+
+    Parameters
+    ----------
+    grid
+        A :func:`polar_grid`.
+    x, z
+        Offsets from the grid's centre [m], arrays of one shape (…).
+
+    Returns
+    -------
+    face : (…) int64
+        Index into ``grid.faces`` (−1 outside the grid).
+    barycentric : (…, 3) float
+        Weights of the face's three vertices (they sum to 1), so that a per-vertex
+        quantity q at the point is Σ_i b_i q[faces[face, i]] — the linear interpolation
+        Mitsuba applies to vertex attributes over that triangle.
+
+    The cells' outer edges are chords, not arcs: a point just inside a ring's circle
+    may lie in the next cell out, so the cells one ring in and out are tried too.
+    """
+    x, z = np.asarray(x, dtype=float), np.asarray(z, dtype=float)
+    segments, _ = grid_shape(grid)
+    rings = grid.radii[1::segments]
+    r = np.hypot(x, z).ravel()
+    spoke = (np.floor(np.mod(np.arctan2(z, x).ravel(), 2.0 * np.pi) / (2.0 * np.pi / segments))
+             .astype(np.int64) % segments)
+    ring = np.searchsorted(rings, r, side="right") - 1  # −1 inside the first ring (the fan)
+    face = np.full(r.shape, -1, dtype=np.int64)
+    bary = np.zeros(r.shape + (3,))
+    px, pz = x.ravel(), z.ravel()
+    for dj in (0, -1, 1):
+        j = ring + dj
+        for half in (0, 1):
+            todo = (face < 0) & (j >= -1) & (j < len(rings) - 1) & ((j >= 0) | (half == 0))
+            if not todo.any():
+                continue
+            jj, ss = j[todo], spoke[todo]
+            index = np.where(jj < 0, ss, segments + jj * 2 * segments + half * segments + ss)
+            corners = grid.offsets[grid.faces[index].astype(np.int64)]  # (n, 3, 2)
+            b = _barycentric(corners, px[todo], pz[todo])
+            inside = b.min(axis=1) >= -1e-9
+            hit = np.flatnonzero(todo)[inside]
+            face[hit] = index[inside]
+            bary[hit] = b[inside]
+    return face.reshape(x.shape), bary.reshape(x.shape + (3,))
+
+
+def _barycentric(corners: np.ndarray, x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Barycentric coordinates (n, 3) of points (x, z) in triangles ``corners`` (n, 3, 2)."""
+    a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
+    e1, e2 = b - a, c - a
+    d = np.stack([x - a[:, 0], z - a[:, 1]], axis=1)
+    det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    b1 = (d[:, 0] * e2[:, 1] - d[:, 1] * e2[:, 0]) / det
+    b2 = (e1[:, 0] * d[:, 1] - e1[:, 1] * d[:, 0]) / det
+    return np.stack([1.0 - b1 - b2, b1, b2], axis=1)
+
+
+__all__ = ["EARTH_RADIUS", "PolarGrid", "earth_drop", "geometry_weights", "grid_shape", "horizon_dip",
+           "horizon_distance", "locate", "polar_grid", "ring_coordinates", "ring_growth", "ring_radii",
+           "ring_texture"]
