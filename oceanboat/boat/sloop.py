@@ -131,8 +131,12 @@ from oceanboat.boat.sloop_shapes import (  # noqa: F401  (re-exported)
     CREASE_DEG,
     NARROW_FAN,
     RENDER_SHAPES,
+    _cached,
     _corner_normals,
+    _fixed_key,
+    _render_piece,
     crease_normals,
+    crease_weld,
     render_shapes,
     vertex_fans,
 )
