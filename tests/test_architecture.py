@@ -120,12 +120,8 @@ LAZY_FILES: dict[str, str] = {
 }
 #: Other function-level imports of oceanboat modules allowed, (file, module) → reason. Any other
 #: fails test_no_function_level_imports; an entry whose import went to the top fails as stale.
-FUNCTION_LEVEL_IMPORTS_ALLOWED: dict[tuple[str, str], str] = {
-    # Owned by the engineers splitting these modules (issue 15): hoisted with their split.
-    ("oceanboat/jobs/datasets.py", "oceanboat.sea.spectrum"): "another engineer's module, to hoist",
-    ("oceanboat/jobs/datasets.py", "oceanboat.sea.surface"): "another engineer's module, to hoist",
-    ("oceanboat/jobs/datasets.py", "oceanboat.jobs"): "another engineer's module, to hoist",
-}
+#: None left outside cli.py (issue 15).
+FUNCTION_LEVEL_IMPORTS_ALLOWED: dict[tuple[str, str], str] = {}
 
 
 def _function_level_imports() -> set[tuple[str, str]]:

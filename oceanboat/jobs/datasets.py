@@ -23,6 +23,7 @@ end. One process keeps its loaded scenes (:class:`RendererPool`: one
 :class:`~oceanboat.rendering.renderer.Renderer` per boat layout met) and updates them in
 place from image to image; on Dask (:mod:`oceanboat.jobs.cluster`) each worker keeps
 its own. Every boat (1 the ``boat`` group, i + 2 ``fleet[i]``) is one annotation.
+The folder's file names, completeness, COCO file and manifest: :mod:`oceanboat.jobs.dataset_files`.
 """
 
 from __future__ import annotations
@@ -33,7 +34,6 @@ import hashlib
 import json
 import math
 import os
-import re
 import time
 from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
@@ -43,9 +43,20 @@ from typing import Any
 
 import numpy as np
 
-from oceanboat import __version__
 from oceanboat.boat.scene_boat import fleet_scenes
-from oceanboat.jobs.frames import FolderLock, is_complete_frame
+from oceanboat.jobs import cluster
+from oceanboat.jobs.dataset_files import (
+    DIGITS,
+    FOLDERS,
+    FORMAT_VERSION,
+    build_coco,
+    file_paths,
+    is_complete,
+    manifest,
+    read_labels,
+    remove_temporaries,
+)
+from oceanboat.jobs.frames import FolderLock
 from oceanboat.jobs.vary import VarySpec, apply_draws, default_vary, draw_overrides, load_vary, parse_vary
 from oceanboat.rendering import annotations as an
 from oceanboat.rendering.annotations import encode_mask, mask_bbox
@@ -55,19 +66,14 @@ from oceanboat.rendering.renderer import Renderer
 from oceanboat.scene.errors import OceanboatError, ParameterError
 from oceanboat.scene.model import Scene, default_scene, portable_dict, scene_from_dict
 from oceanboat.scene.params import check_count
+from oceanboat.sea.spectrum import Spectrum, cox_munk_slope_variance, wind_at_height
+from oceanboat.sea.surface import sea_state
 from oceanboat.sky.sun import scene_sun_position
 
-#: Version of the file layout and label schema (part of the dataset key).
-FORMAT_VERSION = 1
-#: Digits of image file names.
-DIGITS = 6
 #: Most images in one dataset.
 MAX_IMAGES = 10**DIGITS
 #: Stream of the render seeds in SeedSequence([seed, index, RENDER_STREAM]) (vary streams use crc32 of names).
 RENDER_STREAM = 0x5EED
-#: Folders of the per-image files.
-FOLDERS = {"image": "images", "depth": "depth", "semantic": "semantic", "labels": "labels"}
-
 _WORKER: dict[str, Any] = {}  # in a Dask worker process: the dataset key → its RendererPool
 
 
@@ -126,18 +132,6 @@ def dataset_key(base, spec, seed: int, exr: bool) -> str:
     text = json.dumps({"scene": portable_dict(base), "vary": spec.to_dict(), "seed": int(seed),
                        "exr": bool(exr), "format": FORMAT_VERSION}, sort_keys=True, default=str)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:32]
-
-
-def file_paths(out_dir, index: int, exr: bool = True) -> dict[str, Path]:
-    """Paths of image ``index``'s files by kind (``image``, ``semantic``, ``labels``, and ``depth``)."""
-    stem = f"{int(index):0{DIGITS}d}"
-    out = Path(out_dir)
-    paths = {"image": out / FOLDERS["image"] / f"{stem}.png",
-             "semantic": out / FOLDERS["semantic"] / f"{stem}.png",
-             "labels": out / FOLDERS["labels"] / f"{stem}.json"}
-    if exr:
-        paths["depth"] = out / FOLDERS["depth"] / f"{stem}.exr"
-    return paths
 
 
 # -- keeping loaded scenes, updated in place -------------------------------------------------------
@@ -236,9 +230,6 @@ def _conditions(scene) -> dict:
                                        "direction_from_deg": scene.wind.direction}}
     sea: dict[str, Any] = {"model": scene.water.model}
     try:
-        from oceanboat.sea.spectrum import Spectrum, cox_munk_slope_variance, wind_at_height
-        from oceanboat.sea.surface import sea_state
-
         u10 = wind_at_height(scene.wind.speed, 12.5, 10.0)
         result["wind"]["speed_10m_m_s"] = u10
         result["wind"]["beaufort"] = int(min(12, round((u10 / 0.836) ** (2.0 / 3.0))))
@@ -247,7 +238,7 @@ def _conditions(scene) -> dict:
         spectrum = Spectrum(sea_state(scene))
         sea["significant_wave_height_m"] = float(spectrum.hs)
         sea["peak_period_s"] = float(spectrum.peak_period)
-    except (ImportError, ValueError, ArithmeticError, AttributeError):
+    except (ValueError, ArithmeticError, AttributeError):
         pass  # a sea state the spectrum does not describe: the figures it has are kept
     sea["swell_height_m"] = getattr(scene.water, "swell_height", None)
     result["sea"] = sea
@@ -450,99 +441,6 @@ def _image_task(base, spec, seed: int, index: int, out_dir: str, key: str, exr: 
     return timing
 
 
-# -- completeness, resume, the whole set -----------------------------------------------------------
-
-def read_labels(path) -> dict | None:
-    """The label record of an image file, or None when it is missing or not whole JSON."""
-    try:
-        with open(path, "rb") as handle:
-            record = json.loads(handle.read().decode("utf-8"))
-    except (OSError, ValueError):
-        return None
-    return record if isinstance(record, dict) else None
-
-
-def is_complete(out_dir, index: int, key: str, size: tuple[int, int], exr: bool) -> bool:
-    """Whether image ``index`` is complete in ``out_dir``: its label file names ``key`` and its files are whole."""
-
-    paths = file_paths(out_dir, index, exr)
-    record = read_labels(paths["labels"])
-    if record is None or record.get("key") != key or record.get("index") != index:
-        return False
-    if not is_complete_frame(paths["image"], size):
-        return False
-    return all(paths[kind].is_file() for kind in paths)
-
-
-_TEMPORARY = re.compile(r"^\.\d+\.(png|exr|json)\..+\.(png|exr|json)$")
-
-
-def _remove_temporaries(out_dir: Path) -> None:
-    for folder in [out_dir, *(out_dir / name for name in FOLDERS.values())]:
-        if folder.is_dir():
-            for path in folder.iterdir():
-                if path.is_file() and (_TEMPORARY.match(path.name) or path.name.startswith(
-                        (".instances.json.", ".manifest.json."))):
-                    path.unlink(missing_ok=True)
-
-
-def build_coco(out_dir, n: int, exr: bool = True) -> dict:
-    """The COCO instances of images 0 … n−1 from their label files (all must be complete)."""
-
-    images, annotations, hidden = [], [], []
-    for index in range(n):
-        record = read_labels(file_paths(out_dir, index, exr)["labels"])
-        if record is None:
-            raise OceanboatError("dataset_incomplete", path=str(out_dir), index=index)
-        images.append({**record["image"], "horizon": record["horizon"], "camera": record["camera"],
-                       "conditions": record["conditions"], "render_seed": record["render_seed"]})
-        annotations.extend(record["annotations"])
-        hidden.extend(record["hidden_annotations"])
-    return {"info": {"description": "oceanboat synthetic maritime dataset", "version": str(FORMAT_VERSION)},
-            "licenses": [], "categories": an.CATEGORIES, "images": images, "annotations": annotations,
-            "hidden_annotations": hidden}
-
-
-def manifest(base, spec, seed: int, n: int, key: str, exr: bool) -> dict:
-    """``manifest.json``: what each file is, the conventions, and how the set was made."""
-
-    files = {
-        "images/NNNNNN.png": "the picture: 8-bit sRGB through the scene's exposure and view",
-        "semantic/NNNNNN.png": "8-bit semantic mask, LaRS classes " + json.dumps(an.SEMANTIC_CLASSES)
-                               + " (boats are obstacles; the sun is sky); one ray per pixel centre",
-        "labels/NNNNNN.json": "one image's record: COCO image and annotations (hidden_annotations: boats with "
-                              "no visible pixel), horizon, camera K and pose, sun/wind/sea figures, the draws "
-                              "from the vary spec, the full scene, render_seed",
-        "instances.json": "COCO instances of the whole set (pycocotools loads it); extra fields: "
-                          "annotations[].amodal_segmentation (RLE, the boat above mean sea level as if no wave "
-                          "or other boat stood in front), amodal_area, amodal_bbox (projected, unclipped, may "
-                          "leave the picture), "
-                          "visible_fraction, instance_id, track_id, depth_m, distance_m; images[].horizon, camera, "
-                          "conditions; hidden_annotations (top level)",
-        "manifest.json": "this file",
-    }
-    if exr:
-        files["depth/NNNNNN.exr"] = ("float32 EXR: R, G, B linear radiance [kW m^-2 sr^-1] and depth.Y: distance "
-                                     "[m] from the camera centre along the pixel-centre ray (inf: sky)")
-    return {"format": FORMAT_VERSION, "oceanboat": __version__, "key": key, "seed": int(seed), "images": n,
-            "files": files,
-            "conventions": {
-                "pixels": "pixel (i, j) covers [i, i+1) x [j, j+1), its centre at (i + 0.5, j + 0.5); COCO bbox "
-                          "[x, y, w, h] in these units; RLE column-major (COCO)",
-                "K": "fx = fy = (W/2) / tan(fov/2), cx = W/2, cy = H/2; OpenCV camera frame (x right, y down, "
-                     "z forward)",
-                "world": "+x north, +y up, +z east, metres; compass angles clockwise from north",
-                "horizon": "mean-sea-level horizon of the rendered sea: dip arccos(R/(R+h)) on a round-Earth sea, "
-                           "0 on a flat sea plane (horizon_round_earth: always the round Earth's); left/right: "
-                           "points on the borders u = 0 and u = W, angle_deg + clockwise, offset_px: v at u = W/2",
-                "ids": "image id = index + 1; instance id = track id = the boat's index in the scene (1 the boat "
-                       "group, i + 2 fleet[i]: the same boat in every frame of an animation), as in the unfiltered "
-                       "pixel-centre id pass; annotation id = 100 image id + instance id",
-                "determinism": "image = f(seed, index): vary draws from SeedSequence([seed, index, crc32(name)]), "
-                               "render seed from SeedSequence([seed, index, 0x5EED])"},
-            "categories": an.CATEGORIES, "vary": spec.to_dict(), "scene": portable_dict(base)}
-
-
 def _resolve_vary(vary, base):
 
     if vary is None:
@@ -628,7 +526,7 @@ def dataset(scene=None, n: int = 10, out_dir="dataset", *, seed: int = 0, vary=N
 def _dataset_locked(base, spec, seed, n, out_dir: Path, key, *, exr, resume, overwrite, dask, workers,
                     progress) -> DatasetResult:
 
-    _remove_temporaries(out_dir)
+    remove_temporaries(out_dir)
     size = (base.render.width, base.render.height)
     if resume:
         pending = [i for i in range(n) if not is_complete(out_dir, i, key, size, exr)]
@@ -642,8 +540,6 @@ def _dataset_locked(base, spec, seed, n, out_dir: Path, key, *, exr, resume, ove
     build_s = 0.0
     if pending and dask is not None:
         from distributed import as_completed
-
-        from oceanboat.jobs import cluster
 
         client = cluster.open_client(dask, workers)
         try:
@@ -705,6 +601,7 @@ def throughput(timings: list[ImageTiming], wall_s: float) -> dict:
             if count else math.nan}
 
 
-__all__ = ["DatasetResult", "ImageTiming", "POOL_SIZE", "RendererPool", "boat_scenes", "build_coco", "dataset",
+__all__ = ["DIGITS", "FOLDERS", "FORMAT_VERSION", "DatasetResult", "ImageTiming", "POOL_SIZE", "RendererPool",
+           "boat_scenes", "build_coco", "dataset",
            "dataset_key", "file_paths", "image_scene", "is_complete", "manifest", "prepared_renderer", "render_image",
-           "render_seed", "throughput"]
+           "read_labels", "render_seed", "throughput"]
