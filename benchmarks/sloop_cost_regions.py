@@ -47,15 +47,12 @@ def _renderer(model: str, integrator: str, width: int, height: int, spp: int):
 
 def pixel_regions(renderer) -> np.ndarray:
     """(height·width,) int: :data:`SKY`, :data:`WATER` or :data:`BOAT` at each pixel centre."""
-    import drjit as dr
+    from oceanboat.rendering.annotations import pixel_centre_rays
 
     mi = renderer.mi
     scene = renderer.mi_scene
     w, h = renderer.scene.render.width, renderer.scene.render.height
-    index = dr.arange(mi.UInt32, w * h)
-    position = mi.Point2f((mi.Float(index % w) + 0.5) / w, (mi.Float(index // w) + 0.5) / h)
-    ray, _ = scene.sensors()[0].sample_ray(0.0, 0.5, position, mi.Point2f(0.5, 0.5))
-    si = scene.ray_intersect(ray)
+    si = scene.ray_intersect(pixel_centre_rays(renderer))
     region = np.full(w * h, SKY)
     for shape in scene.shapes():
         hit = np.asarray(si.shape == mi.ShapePtr(shape))

@@ -264,6 +264,21 @@ class PixelLabels:
         return mask
 
 
+def pixel_centre_rays(renderer):
+    """The camera's rays through the centres of the ``renderer``'s pixels, row by row (one per pixel).
+
+    Pixel (i, j) is sampled at ((i + 0.5)/W, (j + 0.5)/H) of the film, at time 0 and the lens centre.
+    """
+    import drjit as dr
+
+    mi = renderer.mi
+    w, h = renderer.scene.render.width, renderer.scene.render.height
+    index = dr.arange(mi.UInt32, w * h)
+    position = mi.Point2f((mi.Float(index % w) + 0.5) / w, (mi.Float(index // w) + 0.5) / h)
+    ray, _ = renderer.mi_scene.sensors()[0].sample_ray(0.0, 0.5, position, mi.Point2f(0.5, 0.5))
+    return ray
+
+
 def pixel_centre_pass(renderer, amodal_region=None) -> PixelLabels:
     """One unfiltered ray per pixel centre of ``renderer``'s loaded scene.
 
@@ -284,9 +299,7 @@ def pixel_centre_pass(renderer, amodal_region=None) -> PixelLabels:
     mi = renderer.mi
     scene = renderer.mi_scene
     w, h = renderer.scene.render.width, renderer.scene.render.height
-    index = dr.arange(mi.UInt32, w * h)
-    position = mi.Point2f((mi.Float(index % w) + 0.5) / w, (mi.Float(index // w) + 0.5) / h)
-    ray, _ = scene.sensors()[0].sample_ray(0.0, 0.5, position, mi.Point2f(0.5, 0.5))
+    ray = pixel_centre_rays(renderer)
     shapes = scene.shapes()
     boat = [mi.ShapePtr(s) for s in shapes if s.id().startswith("boat")]
     water = [mi.ShapePtr(s) for s in shapes if s.id() == "water"]
@@ -548,4 +561,4 @@ def _box(points: np.ndarray, camera: CameraModel) -> list[float] | None:
 __all__ = ["AMODAL_LAYERS", "CATEGORIES", "CameraModel", "PixelLabels", "SEMANTIC_CLASSES", "amodal_box",
            "boat_boxes", "boat_id_rows", "boat_vertices", "camera_model", "encode_mask", "horizon_line",
            "horizon_rows", "instance_id_of", "loaded_boat_boxes", "mask_bbox", "amodal_layers",
-           "pixel_centre_pass", "rle_counts", "rle_string", "sea_horizon_dip", "sea_is_round"]
+           "pixel_centre_pass", "pixel_centre_rays", "rle_counts", "rle_string", "sea_horizon_dip", "sea_is_round"]
