@@ -43,8 +43,8 @@ albedo is ignored) — oceanboat makes only absorbing ones. The integrator
 tracks media when a top-level shape has one, or when ``absorbing`` (|bool|,
 default false) is set (media inside instanced shapegroups).
 
-With ``extinction = 0`` it is Mitsuba's ``path`` (``src/integrators/path.cpp``)
-step by step — next-event estimation for smooth BSDFs, multiple importance
+With ``extinction = 0`` and ``shadow_threshold = 0`` it is Mitsuba's ``path``
+(``src/integrators/path.cpp``) step by step — next-event estimation for smooth BSDFs, multiple importance
 sampling against BSDF sampling (power heuristic), Russian roulette on
 max(β)·η² capped at 0.95 from ``rr_depth`` on — written in Python after
 Mitsuba's own ``prb.py`` (primal part); tests check that the two render the
