@@ -390,10 +390,19 @@ def draft_of_volume(hull, volume: float, top: float, tolerance: float) -> float:
     ``tolerance`` [m] ends the bisection; ``volume`` must lie between 0 and the
     volume submerged at ``top`` (the callers check it).
     """
+    return depth_of_volume(lambda depth: submerged_volume(hull, depth), volume, top, tolerance)
+
+
+def depth_of_volume(volume_at, volume: float, top: float, tolerance: float) -> float:
+    """The depth [m] in 0 … ``top`` at which ``volume_at(depth)`` [m³], growing with depth, is ``volume``.
+
+    Bisection to ``tolerance`` [m]; ``volume`` must lie between ``volume_at(0)`` and
+    ``volume_at(top)`` (the callers check it). Every hull's draft from buoyancy uses it.
+    """
     lo, hi = 0.0, top
     while hi - lo > tolerance:
         mid = 0.5 * (lo + hi)
-        if submerged_volume(hull, mid) < volume:
+        if volume_at(mid) < volume:
             lo = mid
         else:
             hi = mid

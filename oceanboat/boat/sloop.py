@@ -45,7 +45,7 @@ import numpy as np
 import trimesh
 
 from oceanboat.boat import sloop_lines, sloop_shapes
-from oceanboat.boat.meshes import SEA_WATER_DENSITY, place_boat, placement, submerged_volume
+from oceanboat.boat.meshes import SEA_WATER_DENSITY, depth_of_volume, place_boat, placement, submerged_volume
 from oceanboat.boat.sloop_hull import (  # noqa: F401  (re-exported)
     BOTTOM,
     DECK,
@@ -299,15 +299,7 @@ def _floating_draft(p, mass_kg: float, water_density: float = SEA_WATER_DENSITY)
     most = water_density * displaced_volume(p, top)
     if mass_kg > most:
         raise ValueError(f"mass {mass_kg:g} kg sinks the sloop (at most {most:.4g} kg)")
-    target = mass_kg / water_density
-    lo, hi = 0.0, top
-    while hi - lo > 1e-9:
-        mid = 0.5 * (lo + hi)
-        if displaced_volume(p, mid) < target:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
+    return depth_of_volume(lambda depth: displaced_volume(p, depth), mass_kg / water_density, top, 1e-9)
 
 
 def most_mass(p, water_density: float = SEA_WATER_DENSITY) -> float:
