@@ -22,7 +22,7 @@ Path tracer with aerial perspective (:monosp:`hazy_path`)
      segment that ends on a surface other than an emitter carries
      T = exp(−β t) of the radiance from that surface and adds (1 − T)·L_h,
      L_h the environment at the horizon in the segment's azimuth
-     (:func:`oceanboat.plugins.whitted.horizon_radiance`), exactly as
+     (:func:`oceanboat.plugins.airlight.horizon_radiance`), exactly as
      ``whitted`` does. Segments that escape or end on an emitter (the sun
      sphere) and shadow rays are not attenuated: the sky and the sun's
      irradiance already hold the air above. 0: off. (Default: 0)
@@ -70,7 +70,7 @@ from __future__ import annotations
 import drjit as dr
 import mitsuba as mi
 
-from .whitted import horizon_radiance
+from .airlight import horizon_radiance
 
 
 def _absorbed(medium, si, β, active):

@@ -140,8 +140,8 @@ from __future__ import annotations
 import drjit as dr
 import mitsuba as mi
 
+from .airlight import horizon_radiance
 from .attributes import SCALAR_ATTRIBUTES
-from .sky_map import HORIZON_LIFT  # the airlight's elevation (0.3°), shared with sky_map
 
 
 def _fetch_attributes(bsdf, si, wos, active):
@@ -203,25 +203,6 @@ def _ambient_value(value):
         c = value.eval(dr.zeros(mi.SurfaceInteraction3f))
         return (c.x[0], c.y[0], c.z[0])
     return (float(value[0]), float(value[1]), float(value[2]))
-
-
-def horizon_radiance(env, si, d, active):
-    """Radiance of the environment at the horizon, in the azimuth of ``d`` (0 without one).
-
-    The airlight of an infinite horizontal path (Koschmieder's L_h); shared
-    with ``hazy_path``.
-    """
-    if env is None:
-        return mi.Color3f(0.0)
-    if hasattr(env, "horizon_radiance"):  # oceanboat's sky_map: a table of that row, cheaper
-        return env.horizon_radiance(d, active)
-    h = mi.Vector3f(d.x, 0.0, d.z)
-    norm = dr.norm(h)
-    h = dr.select(norm > 1e-6, h / dr.maximum(norm, 1e-6), mi.Vector3f(1.0, 0.0, 0.0))
-    h = dr.normalize(h + mi.Vector3f(0.0, HORIZON_LIFT, 0.0))
-    si_h = mi.SurfaceInteraction3f(si)
-    si_h.wi = -h
-    return mi.Color3f(env.eval(si_h, active))
 
 
 def _primary_aovs(si, nf, first, boat_shapes, depth, n, boat, slope, foam):
