@@ -23,7 +23,8 @@ end. One process keeps its loaded scenes (:class:`RendererPool`: one
 :class:`~oceanboat.rendering.renderer.Renderer` per boat layout met) and updates them in
 place from image to image; on Dask (:mod:`oceanboat.jobs.cluster`) each worker keeps
 its own. Every boat (1 the ``boat`` group, i + 2 ``fleet[i]``) is one annotation.
-The folder's file names, completeness, COCO file and manifest: :mod:`oceanboat.jobs.dataset_files`.
+The folder's file names, completeness, COCO file and manifest: :mod:`oceanboat.jobs.dataset_files`;
+an image's label record: :mod:`oceanboat.jobs.dataset_labels`.
 """
 
 from __future__ import annotations
@@ -43,7 +44,6 @@ from typing import Any
 
 import numpy as np
 
-from oceanboat.boat.scene_boat import fleet_scenes
 from oceanboat.jobs import cluster
 from oceanboat.jobs.dataset_files import (
     DIGITS,
@@ -56,19 +56,16 @@ from oceanboat.jobs.dataset_files import (
     read_labels,
     remove_temporaries,
 )
+from oceanboat.jobs.dataset_labels import boat_scenes, label_record
 from oceanboat.jobs.frames import FolderLock
 from oceanboat.jobs.vary import VarySpec, apply_draws, default_vary, draw_overrides, load_vary, parse_vary
 from oceanboat.rendering import annotations as an
-from oceanboat.rendering.annotations import encode_mask, mask_bbox
 from oceanboat.rendering.outputs import atomic_write, atomic_write_bytes, save_exr, save_png
 from oceanboat.rendering.progress import progress_bar
 from oceanboat.rendering.renderer import Renderer
 from oceanboat.scene.errors import OceanboatError, ParameterError
 from oceanboat.scene.model import Scene, default_scene, portable_dict, scene_from_dict
 from oceanboat.scene.params import check_count
-from oceanboat.sea.spectrum import Spectrum, cox_munk_slope_variance, wind_at_height
-from oceanboat.sea.surface import sea_state
-from oceanboat.sky.sun import scene_sun_position
 
 #: Most images in one dataset.
 MAX_IMAGES = 10**DIGITS
@@ -221,69 +218,6 @@ def prepared_renderer(renderer, scene):
 
 # -- one image ------------------------------------------------------------------------------------
 
-def _conditions(scene) -> dict:
-    """The sun, wind, air and sea-state figures of a scene."""
-
-    sun = scene_sun_position(scene).to_dict()
-    result: dict[str, Any] = {"sun": {k: (v.isoformat() if hasattr(v, "isoformat") else v) for k, v in sun.items()},
-                              "wind": {"speed_m_s": scene.wind.speed, "height_m": 12.5,
-                                       "direction_from_deg": scene.wind.direction}}
-    sea: dict[str, Any] = {"model": scene.water.model}
-    try:
-        u10 = wind_at_height(scene.wind.speed, 12.5, 10.0)
-        result["wind"]["speed_10m_m_s"] = u10
-        result["wind"]["beaufort"] = int(min(12, round((u10 / 0.836) ** (2.0 / 3.0))))
-        up, cross = cox_munk_slope_variance(scene.wind.speed)
-        sea["cox_munk_slope_variance"] = {"upwind": up, "crosswind": cross}
-        spectrum = Spectrum(sea_state(scene))
-        sea["significant_wave_height_m"] = float(spectrum.hs)
-        sea["peak_period_s"] = float(spectrum.peak_period)
-    except (ValueError, ArithmeticError, AttributeError):
-        pass  # a sea state the spectrum does not describe: the figures it has are kept
-    sea["swell_height_m"] = getattr(scene.water, "swell_height", None)
-    result["sea"] = sea
-    atmosphere = scene.to_dict().get("atmosphere")
-    if atmosphere is not None:
-        result["atmosphere"] = atmosphere
-    return result
-
-
-def boat_scenes(scene) -> list[tuple[int, Any]]:
-    """(instance id, the boat's own scene) of every boat: 1 the ``boat`` group, i + 2 ``fleet[i]``.
-
-    The instance id is also the boat's track id: its index in the scene, the same boat in
-    every frame of an animation.
-    """
-
-    return [(1, scene)] + [(i + 2, sub) for i, sub in enumerate(fleet_scenes(scene))]
-
-
-def _annotations(labels, scene, camera, image_id: int, boxes: dict) -> tuple[list[dict], list[dict]]:
-    """(visible, hidden) COCO annotations of every boat in ``labels`` (``boxes``: id → its amodal box)."""
-
-    visible, hidden = [], []
-    for number, sub in boat_scenes(scene):
-        mask = labels.instance == number
-        amodal = labels.amodal_of(number)
-        area, amodal_area = int(mask.sum()), int(amodal.sum())
-        x, z = sub.boat.position
-        record: dict[str, Any] = {
-            "id": image_id * 100 + number, "image_id": image_id, "category_id": 1, "iscrowd": 0,
-            "instance_id": number, "track_id": number,
-            "amodal_segmentation": encode_mask(amodal), "amodal_area": amodal_area,
-            "amodal_bbox": boxes.get(number, (None, None))[0],
-            "visible_fraction": float(area / amodal_area) if amodal_area else 0.0,
-            "distance_m": float(np.linalg.norm(np.array([x, 0.0, z]) - camera.t)),
-        }
-        if area:
-            record.update({"segmentation": encode_mask(mask), "area": area, "bbox": mask_bbox(mask),
-                           "depth_m": float(np.median(labels.depth[mask]))})
-            visible.append(record)
-        else:
-            hidden.append(record)
-    return visible, hidden
-
-
 def _amodal_region(boxes: dict, width: int, height: int) -> list[list[float]] | None:
     """Boxes [x, y, w, h] holding each boat's whole projection (with a pixel's margin), those that meet
     the picture; None (look everywhere) when a boat reaches behind the camera."""
@@ -390,7 +324,7 @@ def write_image(job: ImageJob) -> None:
             Image.fromarray(labels.semantic, "L").save(tmp, format="PNG", compress_level=1)
 
         atomic_write(paths["semantic"], write_semantic)
-        record = _label_record(job, paths)
+        record = label_record(job, paths)
     finally:
         if depth is not None:
             depth.result()  # its error, if any, raised here
@@ -398,32 +332,6 @@ def write_image(job: ImageJob) -> None:
             job.picture.result()  # (done: the writer thread wrote it before this)
     # Last: its presence says the image is complete.
     atomic_write_bytes(paths["labels"], json.dumps(record, indent=1, default=str).encode("utf-8"))
-
-
-def _label_record(job: ImageJob, paths: dict) -> dict:
-    """The label file's record of an image (``labels/NNNNNN.json``)."""
-
-    scene, camera = job.scene, job.camera
-    height = float(scene.camera.position[1])
-    horizon = an.horizon_line(camera, an.sea_horizon_dip(height, job.round_sea))
-    image_id = job.index + 1
-    visible, hidden = _annotations(job.labels, scene, camera, image_id, job.boxes)
-    rel = {kind: path.relative_to(job.out_dir).as_posix() for kind, path in paths.items()}
-    w, h = scene.render.width, scene.render.height
-    return {
-        "key": job.key, "index": job.index, "seed": int(job.seed), "render_seed": job.render_seed,
-        "image": {"id": image_id, "file_name": rel["image"], "width": w, "height": h,
-                  "semantic_file": rel["semantic"], **({"depth_file": rel["depth"]} if job.exr else {})},
-        "annotations": visible, "hidden_annotations": hidden,
-        "horizon": horizon,
-        "horizon_round_earth": an.horizon_line(camera, an.sea_horizon_dip(height, True)),
-        "sea_surface": "round Earth" if job.round_sea else "flat plane",
-        "camera": {**camera.to_dict(), "fov_deg": scene.camera.fov, "height_m": height},
-        "conditions": _conditions(scene),
-        "draws": {k: (v.isoformat() if hasattr(v, "isoformat") else v) for k, v in job.draws.items()},
-        "scene": portable_dict(scene),
-        "files": rel, "nonfinite_pixels": job.result.nonfinite_pixels,
-    }
 
 
 def _image_task(base, spec, seed: int, index: int, out_dir: str, key: str, exr: bool) -> ImageTiming:
