@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from oceanboat.boat import sloop
+from oceanboat.boat import sloop, sloop_lines
 from oceanboat.boat.meshes import SEA_WATER_DENSITY, export_boat
 from oceanboat.scene.errors import ParameterError
 from oceanboat.scene.model import default_scene
@@ -27,7 +27,7 @@ AREA_RTOL = 0.10
 @pytest.fixture(autouse=True)
 def strict(monkeypatch):
     """Assert every part's invariants where it is built (trimesh's ``tol.strict``)."""
-    monkeypatch.setattr(sloop, "STRICT", True)
+    monkeypatch.setattr(sloop_lines, "STRICT", True)
     sloop._fixed_parts.cache_clear()
     yield
     sloop._fixed_parts.cache_clear()
@@ -337,16 +337,16 @@ def test_the_wires_are_cut_into_short_closed_pieces():
 
 def test_the_old_paths_still_hand_out_the_split_modules_names():
     """``oceanboat.boat.sloop`` (and its alias ``oceanboat.sloop``) re-export the parts' modules,
-    and its ``STRICT`` is the flag the parts' checks read."""
+    and the fixture's ``sloop_lines.STRICT`` turns the parts' checks on."""
     import oceanboat.sloop as old
-    from oceanboat.boat import sloop_hull, sloop_lines, sloop_rig, sloop_shapes
+    from oceanboat.boat import sloop_hull, sloop_rig, sloop_shapes
 
     assert old is sloop
     for module in (sloop_lines, sloop_hull, sloop_rig, sloop_shapes):
         for name, value in vars(module).items():
             if callable(value) and getattr(value, "__module__", None) == module.__name__:
                 assert getattr(sloop, name) is value, (module.__name__, name)
-    assert sloop.STRICT is True and sloop_lines.STRICT is True  # the fixture set the old name
+    assert sloop_lines.STRICT is True  # the fixture set the flag the checks read
     flat = sloop.build_hull(_params())[0].copy()
     flat.faces = flat.faces[:-1]  # no longer closed
     with pytest.raises(AssertionError, match="sloop hull"):

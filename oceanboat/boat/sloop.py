@@ -37,14 +37,12 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-import sys
-import types
 from dataclasses import dataclass, field
 
 import numpy as np
 import trimesh
 
-from oceanboat.boat import sloop_lines, sloop_shapes
+from oceanboat.boat import sloop_shapes
 from oceanboat.boat.meshes import SEA_WATER_DENSITY, depth_of_volume, place_boat, placement, submerged_volume
 from oceanboat.boat.sloop_hull import (  # noqa: F401  (re-exported)
     BOTTOM,
@@ -143,22 +141,6 @@ from oceanboat.boat.sloop_shapes import (  # noqa: F401  (re-exported)
 
 #: The old private name of :func:`oceanboat.boat.sloop_lines.check_closed`.
 _check_closed = check_closed
-
-
-class _Module(types.ModuleType):
-    """This module, with ``STRICT`` read and set where the parts' checks read it
-    (:data:`oceanboat.boat.sloop_lines.STRICT`): ``sloop.STRICT = True`` keeps working."""
-
-    @property
-    def STRICT(self) -> bool:  # noqa: N802  (the flag's old name)
-        return sloop_lines.STRICT
-
-    @STRICT.setter
-    def STRICT(self, value: bool) -> None:  # noqa: N802
-        sloop_lines.STRICT = value
-
-
-sys.modules[__name__].__class__ = _Module
 
 #: The parts of a sloop, in export order (named nodes of the GLB, objects of the OBJ).
 PARTS = ("hull", "keel", "rudder", "coachroof", "mast", "boom", "rigging", "mainsail", "jib")
