@@ -41,7 +41,8 @@ def test_peak_period_of_the_synthesised_heights():
     density = np.zeros(len(edges) - 1)
     for seed in SEEDS:
         ocean = Ocean(state, seed=seed, resolution=128, cascades=2)
-        for h, (_, _, k) in zip(ocean.spectra(0.0), ocean._k, strict=True):
+        for c, h in enumerate(ocean.spectra(0.0)):
+            k = ocean.modes(c)["k"]
             hist, _ = np.histogram(dispersion(k).ravel(), edges, weights=np.abs(h).ravel() ** 2)
             density += hist / np.diff(edges)
     centres = np.sqrt(edges[1:] * edges[:-1])
@@ -162,7 +163,8 @@ def test_the_kept_spectra_are_the_ones_computed_afresh_and_read_only():
     for t, memory in times:
         kept = ocean.spectra(t, memory=memory)
         fresh = Ocean(state, seed=3, resolution=64).spectra(t, memory=memory)
-        for h, g, h0, omega in zip(kept, fresh, ocean._h0, ocean._omega, strict=True):
+        for c, (h, g) in enumerate(zip(kept, fresh, strict=True)):
+            h0, omega = ocean.modes(c)["h0"], ocean.modes(c)["omega"]
             assert h.tobytes() == g.tobytes()
             assert not h.flags.writeable
             minus = np.conj(np.roll(np.flip(h0, axis=(0, 1)), 1, axis=(0, 1)))
@@ -170,7 +172,8 @@ def test_the_kept_spectra_are_the_ones_computed_afresh_and_read_only():
                 np.testing.assert_allclose(h, h0 * np.exp(-1j * omega * t) + minus * np.exp(1j * omega * t),
                                            rtol=1e-12, atol=1e-15)
     # The spectrum and dispersion are evaluated on each cascade's band only: zero elsewhere.
-    for cascade, h0, omega, (_, _, k) in zip(ocean.cascades, ocean._h0, ocean._omega, ocean._k, strict=True):
+    for c, cascade in enumerate(ocean.cascades):
+        h0, omega, k = (ocean.modes(c)[key] for key in ("h0", "omega", "k"))
         outside = (k < cascade.k_low) | (k >= cascade.k_high)
         assert np.all(h0[outside] == 0) and np.all(omega[outside] == 0)
         inside = ~outside & (omega > 0)

@@ -335,24 +335,13 @@ def waterplane_fit(height, centre_xz, heading_deg: float, lwl: float, bwl: float
     return float(h0), math.degrees(math.atan(a)), -math.degrees(math.atan(b))
 
 
-@functools.lru_cache(maxsize=16)
 def surface_grids(ocean, t: float) -> tuple[np.ndarray, ...]:
     """Per cascade, (N, N, 3) float64 grids of (η, λD_x, λD_z) [m] at time ``t`` [s].
 
-    The channels 5, 6, 7 of :meth:`oceanboat.sea.waves.Ocean.fields`, without
-    the five others (three FFTs a cascade instead of eight).
+    The channels 5, 6, 7 of :meth:`oceanboat.sea.waves.Ocean.fields` in double precision
+    (:meth:`~oceanboat.sea.waves.Ocean.surface_grids`): the same FFTs as the sea's frame.
     """
-    n = ocean.resolution
-    lam = ocean.choppiness
-    grids = []
-    for cascade, h in zip(ocean.cascades, ocean.spectra(t), strict=True):
-        k1 = 2.0 * np.pi * np.fft.fftfreq(n, d=cascade.size / n)
-        kx, kz = np.meshgrid(k1, k1, indexing="xy")
-        k = np.maximum(np.hypot(kx, kz), 1e-12)
-        terms = np.stack([h, lam * 1j * kx / k * h, lam * 1j * kz / k * h])
-        stack = np.fft.ifft2(terms, axes=(1, 2)).real * (n * n)
-        grids.append(np.moveaxis(stack, 0, -1))
-    return tuple(grids)
+    return ocean.surface_grids(float(t))
 
 
 def _lagrangian(ocean, x, z, t: float) -> np.ndarray:

@@ -18,7 +18,7 @@ from oceanboat.rendering import annotations as an
 from oceanboat.rendering.annotations import encode_mask, mask_bbox
 from oceanboat.scene.model import portable_dict
 from oceanboat.sea.spectrum import Spectrum, cox_munk_slope_variance, wind_at_height
-from oceanboat.sea.surface import sea_state
+from oceanboat.sea.surface import ocean_for, sea_state
 from oceanboat.sky.sun import scene_sun_position
 
 
@@ -36,7 +36,8 @@ def conditions(scene) -> dict:
         result["wind"]["beaufort"] = int(min(12, round((u10 / 0.836) ** (2.0 / 3.0))))
         up, cross = cox_munk_slope_variance(scene.wind.speed)
         sea["cox_munk_slope_variance"] = {"upwind": up, "crosswind": cross}
-        spectrum = Spectrum(sea_state(scene))
+        # The rendered sea's own spectrum (its Ocean is cached), not a second one built here.
+        spectrum = ocean_for(scene).spectrum if scene.water.model == "spectral" else Spectrum(sea_state(scene))
         sea["significant_wave_height_m"] = float(spectrum.hs)
         sea["peak_period_s"] = float(spectrum.peak_period)
     except (ValueError, ArithmeticError, AttributeError):

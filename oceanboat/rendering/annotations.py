@@ -8,8 +8,8 @@ z forward: OpenCV's camera frame) to (u, v): fx = fy = (W/2) / tan(fov/2)
 (``camera.fov`` is horizontal, pixels square), cx = W/2, cy = H/2.
 
 **Labels** come from one unfiltered ray per pixel centre
-(:func:`pixel_centre_pass`: ``sensor.sample_ray`` and ``scene.ray_intersect``
-in Dr.Jit, the shape hit read from ``si.shape``), never from a filtered AOV
+(:func:`pixel_centre_pass`: ``sensor.sample_ray`` and ``scene.ray_intersect_preliminary``
+in Dr.Jit, the shape hit read from ``pi.shape``), never from a filtered AOV
 whose edge pixels average two shapes. The semantic classes follow LaRS (as
 mmsegmentation's ``LaRSDataset`` reads its masks): :data:`SEMANTIC_CLASSES`.
 
@@ -245,9 +245,13 @@ class PixelLabels:
         The boats above mean sea level as if no wave or sea stood in front of them.
     depth : (H, W) float32
         Distance [m] from the camera centre to the first hit along the ray; inf for the sky.
-    behind : (L, H, W) uint8
-        Per further surface the ray meets behind its first hit (through the sea and the
-        other boats): the instance id of a boat hit above mean sea level there, else 0.
+    behind : (L, n) uint8
+        For the n pixels the amodal pass looked through (``behind_pixels``), per further
+        surface the ray meets behind its first hit (through the sea and the other boats):
+        the instance id of a boat hit above mean sea level there, else 0.
+    behind_pixels : (n,) int64
+        Those pixels' flat indices (row × W + column); every other pixel's ray met nothing
+        more of a boat.
     """
 
     semantic: np.ndarray
@@ -255,12 +259,13 @@ class PixelLabels:
     amodal: np.ndarray
     depth: np.ndarray
     behind: np.ndarray | None = None
+    behind_pixels: np.ndarray | None = None
 
     def amodal_of(self, instance_id: int) -> np.ndarray:
         """The amodal mask (H, W) of one boat: as if neither the sea nor the other boats stood in front."""
         mask = self.instance == instance_id
-        if self.behind is not None:
-            mask |= np.any(self.behind == instance_id, axis=0)
+        if self.behind is not None and self.behind_pixels is not None:
+            mask.reshape(-1)[self.behind_pixels[np.any(self.behind == instance_id, axis=0)]] = True
         return mask
 
 
@@ -284,7 +289,7 @@ def pixel_centre_pass(renderer, amodal_region=None) -> PixelLabels:
 
     ``renderer`` is a :class:`~oceanboat.rendering.renderer.Renderer`.
 
-    Shapes are told apart by ``si.shape`` against the scene's shapes: ids
+    Shapes are told apart by ``pi.shape`` against the scene's shapes: ids
     ``boat…`` are the boat, ``water`` the sea, anything else (the sun) and a
     miss the sky. ``amodal_region`` [x, y, w, h] [pixels] limits the amodal
     pass's look through the sea to that box (the boat's projection, :func:`amodal_box`), or to
@@ -293,6 +298,10 @@ def pixel_centre_pass(renderer, amodal_region=None) -> PixelLabels:
     Two kernels: the first hits of every pixel, then the amodal pass on the pixels it looks
     through only (in the region, not on a boat, not the sky), from the rays the first
     kernel spawned there: the same rays, without tracing every masked-off pixel's layers.
+
+    Both use preliminary intersections (distance, shape, instance): no surface interaction
+    is computed, whose per-shape calls cost more to record and to run than the tracing
+    itself (1280×720: 25 ms instead of 68 ms for the first hits, and 30 ms less recording).
     """
     import drjit as dr
 
@@ -304,13 +313,13 @@ def pixel_centre_pass(renderer, amodal_region=None) -> PixelLabels:
     boat = [mi.ShapePtr(s) for s in shapes if s.id().startswith("boat")]
     water = [mi.ShapePtr(s) for s in shapes if s.id() == "water"]
 
-    si = scene.ray_intersect(ray)
-    valid = si.is_valid()
-    ids = _instance_ids(mi, scene, si, valid)
-    first_boat = valid & _member(si, boat)
-    first_water = valid & _member(si, water)
-    depth = dr.select(valid, si.t, dr.inf)
-    onward = si.spawn_ray(ray.d)
+    pi = scene.ray_intersect_preliminary(ray, coherent=True)
+    valid = pi.is_valid()
+    ids = _instance_ids(mi, scene, pi, valid)
+    first_boat = valid & _member(pi, boat)
+    first_water = valid & _member(pi, water)
+    depth = dr.select(valid, pi.t, dr.inf)
+    onward = _past(mi, ray, pi.t)
     dr.eval(valid, first_boat, first_water, depth, ids, onward.o, onward.d)
     shape = (h, w)
     is_boat = np.asarray(first_boat).reshape(shape)
@@ -323,11 +332,9 @@ def pixel_centre_pass(renderer, amodal_region=None) -> PixelLabels:
     above, layers = _look_behind(renderer, onward, lanes, boat)
     amodal = is_boat.copy()
     amodal.reshape(-1)[lanes] |= above
-    behind = np.zeros((layers.shape[0], h * w), dtype=np.uint8)
-    behind[:, lanes] = layers
     return PixelLabels(semantic=semantic, instance=np.asarray(ids, dtype=np.int32).reshape(shape),
                        amodal=amodal, depth=np.asarray(depth, dtype=np.float32).reshape(shape),
-                       behind=behind.reshape(-1, h, w))
+                       behind=layers, behind_pixels=lanes)
 
 
 def _in_region(amodal_region, width: int, height: int) -> np.ndarray:
@@ -365,14 +372,16 @@ def _look_behind(renderer, onward, lanes: np.ndarray, boat: list) -> tuple[np.nd
     ray = mi.Ray3f(dr.gather(mi.Point3f, onward.o, at), dr.gather(mi.Vector3f, onward.d, at))
     behind = dr.zeros(mi.UInt32, count * n)
     lane = dr.arange(mi.UInt32, n)
+    stride = dr.opaque(mi.UInt32, n)  # not a literal: one kernel for every image's lane count
 
     def body(k, active, r, above_any):
         # Through the boats too (each boat's amodal mask sees through the others): more surfaces per boat.
-        sj = scene.ray_intersect(r, active)
-        hit = active & sj.is_valid()
-        above = hit & _member(sj, boat) & (sj.p.y >= _mean_sea_level(sj.p, renderer.scene, mi))
-        dr.scatter(behind, _instance_ids(mi, scene, sj, hit), k * n + lane, above)
-        return k + 1, hit, sj.spawn_ray(r.d), above_any | above
+        pj = scene.ray_intersect_preliminary(r, active=active)
+        hit = active & pj.is_valid()
+        p = r(pj.t)
+        above = hit & _member(pj, boat) & (p.y >= _mean_sea_level(p, renderer.scene, mi))
+        dr.scatter(behind, _instance_ids(mi, scene, pj, hit), k * stride + lane, above)
+        return k + 1, hit, _past(mi, r, pj.t), above_any | above
 
     state = (dr.zeros(mi.UInt32, n), dr.full(mi.Bool, True, n), ray, dr.full(mi.Bool, False, n))
     _, _, _, above_any = dr.while_loop(state, lambda k, active, r, above_any: active & (k < count), body,
@@ -381,13 +390,23 @@ def _look_behind(renderer, onward, lanes: np.ndarray, boat: list) -> tuple[np.nd
     return np.asarray(above_any), np.asarray(behind, dtype=np.uint8).reshape(count, n)
 
 
+def _past(mi, ray, t):
+    """The ray going on from just past its point at distance ``t``: Mitsuba's spawn offset,
+    (1 + max |p|) × ``RayEpsilon``, along the ray instead of the normal (no normal is computed)."""
+    import drjit as dr
+
+    p = ray(t)
+    return mi.Ray3f(p + ray.d * ((1.0 + dr.max(dr.abs(p))) * mi.math.RayEpsilon), ray.d)
+
+
 def amodal_layers(boats: int) -> int:
     """Surfaces the amodal pass looks through behind the first hit with ``boats`` boats in the scene."""
     return min(AMODAL_LAYERS + 4 * (max(boats, 1) - 1), MAX_AMODAL_LAYERS)
 
 
 def _member(si, ptrs):
-    """Lanes whose hit is on one of the shapes ``ptrs`` (directly, or on the instance ``ptr``)."""
+    """Lanes whose hit ``si`` (a surface or preliminary intersection) is on one of the shapes ``ptrs``
+    (directly, or on the instance ``ptr``)."""
     import mitsuba as mi
 
     result = mi.Bool(False)
@@ -432,8 +451,8 @@ def boat_id_rows(renderer, first_row: int, rows: int) -> np.ndarray:
     x, y = index % w, index // w + first_row
     position = mi.Point2f((mi.Float(x) + 0.5) / w, (mi.Float(y) + 0.5) / h)
     ray, _ = scene.sensors()[0].sample_ray(0.0, 0.5, position, mi.Point2f(0.5, 0.5))
-    si = scene.ray_intersect(ray)
-    ids = _instance_ids(mi, scene, si, si.is_valid())
+    pi = scene.ray_intersect_preliminary(ray, coherent=True)
+    ids = _instance_ids(mi, scene, pi, pi.is_valid())
     return np.asarray(ids, dtype=np.float32).reshape(rows, w)
 
 

@@ -72,6 +72,7 @@ import math
 
 import numpy as np
 
+from oceanboat.sea.fft import fourier_sum
 from oceanboat.sea.spectrum import wind_at_height
 from oceanboat.sea.waves import bilinear
 
@@ -133,7 +134,6 @@ def memory_fields(ocean, t: float, memory: float = DEFAULT_MEMORY) -> tuple[np.n
     animation's frames and its AOV pass reuse them.
     """
     memory = _check_memory(memory)
-    n = ocean.resolution
     lam = ocean.choppiness
     cascades = ocean.cascades[:FOAM_CASCADES]
     spectra = ocean.spectra(float(t), memory=memory)[:FOAM_CASCADES]
@@ -143,7 +143,7 @@ def memory_fields(ocean, t: float, memory: float = DEFAULT_MEMORY) -> tuple[np.n
     grids = []
     for i in range(0, len(divergence), 2):
         pair = divergence[i] + (1j * divergence[i + 1] if i + 1 < len(divergence) else 0.0)
-        field = np.fft.ifft2(pair) * (n * n)
+        field = fourier_sum(pair)
         grids.append(np.ascontiguousarray(field.real, dtype=np.float32))
         if i + 1 < len(divergence):
             grids.append(np.ascontiguousarray(field.imag, dtype=np.float32))

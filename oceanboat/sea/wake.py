@@ -151,6 +151,10 @@ def _smoothstep(a, b, x):
     return s * s * (3.0 - 2.0 * s)
 
 
+#: Airy widths outside the Kelvin wedge beyond which its tapered cusp wave is taken as 0.
+TAPER_WIDTHS = 6.0
+
+
 def _kelvin(track: Track, xi: np.ndarray, n: np.ndarray) -> np.ndarray:
     """The stationary-phase Kelvin field (see the module docstring), without decay and onset."""
     k0 = G / track.speed ** 2
@@ -158,14 +162,15 @@ def _kelvin(track: Track, xi: np.ndarray, n: np.ndarray) -> np.ndarray:
     scale = k0 * k0 * track.volume / math.pi
     an = np.abs(n)
     out = np.zeros_like(xi)
-    ahead = xi > 0
     edge = an * math.sqrt(8.0)
+    width = np.cbrt(np.maximum(xi, 1e-9) / (k0 * k0))
+    # Outside the wedge the cusp wave of the same ξ dies over the Airy width: beyond
+    # TAPER_WIDTHS of them its taper is under e^(−TAPER_WIDTHS^1.5) (4·10⁻⁷), and the field is left 0.
+    ahead = (xi > 0) & (edge <= xi + math.sqrt(8.0) * TAPER_WIDTHS * width)
     inside = ahead & (edge <= xi)
     outside = ahead & ~inside
-    # Outside the wedge the cusp wave of the same ξ dies over the Airy width.
     a_n = np.where(inside, an, xi / math.sqrt(8.0))
     taper = np.ones_like(xi)
-    width = np.cbrt(np.maximum(xi, 1e-9) / (k0 * k0))
     taper[outside] = np.exp(-((an[outside] - a_n[outside]) / width[outside]) ** 1.5)
     xi_a, n_a = xi[ahead], a_n[ahead]
     root = np.sqrt(np.maximum(xi_a * xi_a - 8.0 * n_a * n_a, 0.0))
@@ -245,10 +250,42 @@ def wake_height(x, z, t: float, track: Track) -> np.ndarray:
     return kelvin_height(x, z, t, track) + bow_wave_height(x, z, t, track)
 
 
+def slope_step(track: Track) -> float:
+    """The central-difference step [m] of :func:`wake_slope`: λ/60 of the Kelvin waves (λ = 2πU²/g), ≥ 1 mm."""
+    return max(2.0 * math.pi * track.speed ** 2 / G / 60.0, 1e-3)
+
+
+#: Ridge widths across (and before) a bow-wave ridge beyond which its height, under e^(−4.5²) = 2·10⁻⁹
+#: of the crest's, is taken as 0 (:func:`wake_support`).
+BOW_RIDGE_WIDTHS = 4.5
+
+
+def wake_support(track: Track, xi, n, margin: float = 0.0) -> np.ndarray:
+    """Where :func:`wake_height` may differ from 0: bool, the shape of ``xi``.
+
+    ``xi``, ``n`` [m] are the points' :meth:`Track.frame` coordinates; points within
+    ``margin`` [m] of the support are in it too (a central difference's reach). Outside it the
+    Kelvin field is 0 (beyond :data:`TAPER_WIDTHS` Airy widths of its wedge) and the bow
+    ridge under 2·10⁻⁹ of its crest (beyond :data:`BOW_RIDGE_WIDTHS` ridge widths).
+    """
+    xi = np.asarray(xi, dtype=float)
+    an = np.abs(np.asarray(n, dtype=float))
+    k0 = G / track.speed ** 2
+    far = np.maximum(xi + margin, 0.0)
+    kelvin = (xi + margin > 0.0) & (
+        an - margin <= far / math.sqrt(8.0) + TAPER_WIDTHS * np.cbrt(np.maximum(far, 1e-9) / (k0 * k0)))
+    a = xi + 0.5 * track.length
+    beta = math.radians(BOW_WAVE_ANGLE_DEG)
+    reach = BOW_RIDGE_WIDTHS * BOW_WAVE_WIDTH * track.length + 2.0 * margin  # (across, along) move ≤ √2 margin
+    across = an * math.cos(beta) - a * math.sin(beta)
+    along = a * math.cos(beta) + an * math.sin(beta)
+    return kelvin | ((np.abs(across) <= reach) & (along >= -reach))
+
+
 def wake_slope(x, z, t: float, track: Track, step: float | None = None) -> np.ndarray:
     """(∂η/∂x, ∂η/∂z) of :func:`wake_height`, shape (..., 2), by central differences (step ~ λ/60)."""
     if step is None:
-        step = max(2.0 * math.pi * track.speed ** 2 / G / 60.0, 1e-3)
+        step = slope_step(track)
     x = np.asarray(x, dtype=float)
     z = np.asarray(z, dtype=float)
     dx = (wake_height(x + step, z, t, track) - wake_height(x - step, z, t, track)) / (2 * step)
@@ -293,11 +330,16 @@ def with_wake(frame, t: float, track: Track, foam: bool = True):
     wake = frame.wake.copy()
     near = np.hypot(positions[:, 0] - track.position[0], positions[:, 2] - track.position[1]) < (
         WAKE_RADIUS * track.length)
+    step = slope_step(track)
+    # The waves are evaluated where they are (wake_support); the foam trail below on every near vertex.
+    live = np.flatnonzero(near)
+    live = live[wake_support(track, *track.frame(positions[live, 0], positions[live, 2], t), margin=step)]
+    px, pz = positions[live, 0], positions[live, 2]
+    positions[live, 1] += wake_height(px, pz, t, track)
+    slope = wake_slope(px, pz, t, track, step)
+    wake[live, 0] += slope[:, 0]  # wakes of several boats add (linear waves) ...
+    wake[live, 2] += slope[:, 1]
     px, pz = positions[near, 0], positions[near, 2]
-    positions[near, 1] += wake_height(px, pz, t, track)
-    slope = wake_slope(px, pz, t, track)
-    wake[near, 0] += slope[:, 0]  # wakes of several boats add (linear waves) ...
-    wake[near, 2] += slope[:, 1]
     if foam:  # ... and their foam covers the water once
         wake[near, 1] = np.maximum(wake[near, 1], wake_foam(px, pz, t, track))
     return dataclasses.replace(frame, positions=positions.astype(np.float32), wake=wake)
@@ -309,5 +351,5 @@ def tracks_for(scene, t: float | None = None) -> list[Track]:
     return [track_for(scene, t), *(track_for(sub, t) for sub in fleet_scenes(scene))]
 
 
-__all__ = ["Track", "bow_wave_height", "kelvin_height", "track_for", "tracks_for", "wake_foam", "wake_height",
-           "wake_slope", "with_wake"]
+__all__ = ["Track", "bow_wave_height", "kelvin_height", "slope_step", "track_for", "tracks_for", "wake_foam",
+           "wake_height", "wake_slope", "wake_support", "with_wake"]

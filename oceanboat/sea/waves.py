@@ -51,6 +51,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from oceanboat.sea.fft import fourier_sum
 from oceanboat.sea.spectrum import SeaState, Spectrum, cox_munk_slope_variance
 
 #: Ratio of the tile sizes of successive cascades.
@@ -158,12 +159,15 @@ class Ocean:
         bounds.append(BAND_CYCLES * 2.0 * math.pi * CASCADE_RATIO / sizes[-1])
         self.cascades = tuple(Cascade(s, lo, hi) for s, lo, hi in zip(sizes, bounds[:-1], bounds[1:],
                                                                          strict=True))
-        self._h0: list[np.ndarray] = []
-        self._omega: list[np.ndarray] = []
-        self._k: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-        self._minus: list[np.ndarray] = []
+        # Per cascade, on its band only (h is 0 elsewhere; the band is its own mirror k → −k):
+        self._band: list[np.ndarray] = []  # (N, N) bool
+        self._h0: list[np.ndarray] = []  # h₀(k) (n_band,) complex
+        self._minus: list[np.ndarray] = []  # conj(h₀(−k)) (n_band,) complex
+        self._omega: list[np.ndarray] = []  # ω(k) (n_band,) [rad/s]
+        self._k: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []  # kx, kz, |k| (n_band,) [rad/m]
         self._phases: tuple[float, list] = (math.nan, [])
         self._spectra: dict[tuple[float, float], list[np.ndarray]] = {}
+        self._fields: dict[float, tuple[list[np.ndarray], tuple[np.ndarray, ...]]] = {}
         rng = np.random.default_rng(np.random.SeedSequence([self.seed, 0x5EA]))
         n = self.resolution
         for cascade in self.cascades:
@@ -176,14 +180,16 @@ class Ocean:
                 band[n // 2, :] = False
                 band[:, n // 2] = False
             # The spectrum and the dispersion are pointwise: evaluated on the band only (~9 % of the grid).
-            psi = np.zeros((n, n))
-            psi[band] = self.spectrum.density(kx[band], kz[band])
+            psi = self.spectrum.density(kx[band], kz[band])
             xi = rng.standard_normal((2, n, n))
-            self._h0.append(0.5 * (xi[0] + 1j * xi[1]) * np.sqrt(psi * dk * dk))
-            omega = np.zeros((n, n))
-            omega[band] = self.spectrum.omega(k[band])  # k > 0 on the band
-            self._omega.append(omega)
-            self._k.append((kx, kz, np.maximum(k, 1e-12)))
+            h0 = np.zeros((n, n), dtype=complex)
+            h0[band] = 0.5 * (xi[0][band] + 1j * xi[1][band]) * np.sqrt(psi * dk * dk)
+            minus = np.conj(np.roll(np.flip(h0, axis=(0, 1)), 1, axis=(0, 1)))
+            self._band.append(band)
+            self._h0.append(_frozen(h0[band]))
+            self._minus.append(_frozen(minus[band]))
+            self._omega.append(_frozen(self.spectrum.omega(k[band])))  # k > 0 on the band
+            self._k.append((kx[band], kz[band], k[band]))
 
     # -- the spectrum's figures ------------------------------------------------
 
@@ -209,51 +215,95 @@ class Ocean:
         With ``memory`` T > 0 [s], the field's past average ∫₀^∞ h(k, t − s) e^{−s/T} ds/T
         instead, in closed form: the wave travelling as e^{∓iωt} is divided by 1 ∓ iωT.
         """
+        return [_frozen(self._on_grid(c, h)) for c, h in enumerate(self._band_spectra(t, memory))]
+
+    def modes(self, cascade: int) -> dict[str, np.ndarray]:
+        """The wave modes of cascade ``cascade`` on its (N, N) grid, in numpy's FFT order.
+
+        ``kx``, ``kz``, ``k`` [rad/m] (the grid's wavenumbers), ``h0`` (h₀(k), complex),
+        ``omega`` [rad/s] (ω(k)) and ``band`` (bool); h₀ and ω are 0 off the band.
+        """
+        n = self.resolution
+        kx, kz = _wavenumbers(self.cascades[cascade].size, n)
+        return {"kx": kx, "kz": kz, "k": np.hypot(kx, kz), "band": self._band[cascade].copy(),
+                "h0": self._on_grid(cascade, self._h0[cascade]),
+                "omega": self._on_grid(cascade, self._omega[cascade]).real}
+
+    def _on_grid(self, cascade: int, values: np.ndarray) -> np.ndarray:
+        """Band values (n_band,) of cascade ``cascade`` on its (N, N) complex grid, 0 off the band."""
+        full = np.zeros((self.resolution, self.resolution), dtype=complex)
+        full[self._band[cascade]] = values
+        return full
+
+    def _band_spectra(self, t: float, memory: float = 0.0) -> list[np.ndarray]:
+        """:meth:`spectra` on each cascade's band: (n_band,) complex (read-only)."""
         key = (float(t), float(memory))
         cached = self._spectra.get(key)
         if cached is not None:
-            return list(cached)
-        if len(self._minus) != len(self._h0):  # conj(h0(−k)), the same at every time
-            self._minus = [_frozen(np.conj(np.roll(np.flip(h0, axis=(0, 1)), 1, axis=(0, 1)))) for h0 in self._h0]
+            return cached
         if self._phases[0] != float(t):
             self._phases = (float(t), [_frozen(np.exp(-1j * omega * t)) for omega in self._omega])
         result = []
         for h0, minus, omega, phase in zip(self._h0, self._minus, self._omega, self._phases[1], strict=True):
             if memory > 0.0:
-                result.append(h0 * phase / (1.0 - 1j * omega * memory)
-                              + minus * np.conj(phase) / (1.0 + 1j * omega * memory))
+                h = (h0 * phase / (1.0 - 1j * omega * memory)
+                     + minus * np.conj(phase) / (1.0 + 1j * omega * memory))
             else:
-                result.append(h0 * phase + minus * np.conj(phase))
+                h = h0 * phase + minus * np.conj(phase)
+            result.append(_frozen(h))
         # The sea frame, the boat's pose, the slope budget and the whitecaps ask for the same
-        # times: the last SPECTRA_CACHED (t, memory) are kept (read-only).
-        self._spectra[key] = [_frozen(h) for h in result]
+        # times: the last SPECTRA_CACHED (t, memory) are kept.
+        self._spectra[key] = result
         while len(self._spectra) > SPECTRA_CACHED:
             del self._spectra[next(iter(self._spectra))]
         return result
 
     def fields(self, t: float = 0.0) -> list[np.ndarray]:
-        """The cascades' fields at time ``t`` [s]: a list of (N, N, 8) float32 arrays.
+        """The cascades' fields at time ``t`` [s]: a list of (N, N, 8) float32 arrays (read-only).
 
         Channels (:data:`FIELD_CHANNELS`): ∂η/∂x, ∂η/∂z (slopes, dimensionless),
         λ∂D_x/∂x, λ∂D_z/∂z, λ∂D_x/∂z (the displacement's gradient with the
         choppiness applied), η [m], λD_x, λD_z [m].
         """
+        return list(self._synthesised(t)[0])
+
+    def surface_grids(self, t: float = 0.0) -> tuple[np.ndarray, ...]:
+        """Per cascade, the (N, N, 3) float64 grids (η, λD_x, λD_z) [m] at time ``t`` [s] (read-only).
+
+        The channels 5, 6, 7 of :meth:`fields` before their rounding to float32: the
+        boat's pose (:func:`oceanboat.boat.pose.sea_height`) reads the sea it rides in double precision.
+        """
+        return self._synthesised(t)[1]
+
+    def _synthesised(self, t: float) -> tuple[list[np.ndarray], tuple[np.ndarray, ...]]:
+        key = float(t)
+        cached = self._fields.get(key)
+        if cached is not None:
+            return cached
         n = self.resolution
-        out = []
         lam = self.choppiness
-        for h, (kx, kz, k) in zip(self.spectra(t), self._k, strict=True):
-            terms = [1j * kx * h, 1j * kz * h,
-                     -lam * kx * kx / k * h, -lam * kz * kz / k * h, -lam * kx * kz / k * h,
-                     h, lam * 1j * kx / k * h, lam * 1j * kz / k * h]
-            # Every field is real (its spectrum Hermitian): two fields share one complex
-            # FFT as its real and imaginary parts, halving the transforms.
-            packed = np.stack([terms[2 * i] + 1j * terms[2 * i + 1] for i in range(4)])
-            both = np.fft.ifft2(packed, axes=(1, 2)) * (n * n)
+        out, surface = [], []
+        for band, h, (kx, kz, k) in zip(self._band, self._band_spectra(key), self._k, strict=True):
+            # Every field is real (its spectrum Hermitian): two fields share one complex FFT as
+            # its real and imaginary parts, halving the transforms. The pairs' spectra, on the band:
+            # (∂x, ∂z) η, λ(∂x D_x, ∂z D_z), (λ∂z D_x, η), λ(D_x, D_z).
+            packed = np.zeros((4, n, n), dtype=complex)
+            packed[0][band] = (1j * kx - kz) * h
+            packed[1][band] = (-lam / k) * (kx * kx + 1j * kz * kz) * h
+            packed[2][band] = (-lam * kx * kz / k + 1j) * h
+            packed[3][band] = (lam / k) * (1j * kx - kz) * h
+            both = fourier_sum(packed, axes=(1, 2))
             grid = np.empty((n, n, 8), dtype=np.float32)
             grid[..., 0::2] = np.moveaxis(both.real, 0, -1)
             grid[..., 1::2] = np.moveaxis(both.imag, 0, -1)
-            out.append(grid)
-        return out
+            out.append(_frozen(grid))
+            surface.append(_frozen(np.stack([both[2].imag, both[3].real, both[3].imag], axis=-1)))
+        # A frame's sea, the boats' pose on it and the point queries ask for the same time:
+        # the fields of the last FIELDS_CACHED times are kept.
+        self._fields[key] = result = (out, tuple(surface))
+        while len(self._fields) > FIELDS_CACHED:
+            del self._fields[next(iter(self._fields))]
+        return result
 
     def band_slope_variance(self, t: float = 0.0) -> np.ndarray:
         """Mean-square slopes of each cascade of this sea, (cascades, 2): along and across the wind.
@@ -264,7 +314,7 @@ class Ocean:
         c, s = math.cos(self.state.wind_toward), math.sin(self.state.wind_toward)
         result = []
         # Parseval: the grid mean of (Σ F_k e^{ik·x})² is Σ |F_k|².
-        for h, (kx, kz, _) in zip(self.spectra(t), self._k, strict=True):
+        for h, (kx, kz, _) in zip(self._band_spectra(t), self._k, strict=True):  # h is 0 off the band
             power = np.abs(h) ** 2
             result.append((float(np.sum((kx * c + kz * s) ** 2 * power)),
                            float(np.sum((-kx * s + kz * c) ** 2 * power))))
@@ -302,6 +352,8 @@ class Ocean:
 
 #: (t, memory) pairs whose spectra an :class:`Ocean` keeps.
 SPECTRA_CACHED = 4
+#: Times whose fields (:meth:`Ocean.fields`, 14 MB a time at 4 cascades of 256²) an :class:`Ocean` keeps.
+FIELDS_CACHED = 2
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
