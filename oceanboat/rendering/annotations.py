@@ -198,19 +198,24 @@ def rle_string(counts: list[int]) -> str:
 
     Each count (from the third on, less the count two before it) is written
     in 5-bit groups, low first, as characters 48 + group (+ 32 when more follow).
+    All counts at once: group k of every count in one numpy step.
     """
-    out = []
-    for i, count in enumerate(counts):
-        x = int(count) - (int(counts[i - 2]) if i > 2 else 0)
-        more = True
-        while more:
-            c = x & 0x1F
-            x >>= 5  # arithmetic shift, as C's on a signed long
-            more = (x != -1) if (c & 0x10) else (x != 0)
-            if more:
-                c |= 0x20
-            out.append(chr(c + 48))
-    return "".join(out)
+    x = np.asarray(counts, dtype=np.int64).copy()
+    if x.size == 0:
+        return ""
+    x[3:] -= np.asarray(counts, dtype=np.int64)[1:-2]  # the differences, from the third on (i > 2)
+    chars, live = [], []
+    active = np.ones(x.size, dtype=bool)
+    while active.any():
+        c = x & 0x1F
+        x = x >> 5  # arithmetic shift, as C's on a signed long
+        more = np.where(c & 0x10, x != -1, x != 0)
+        chars.append(c + 48 + 32 * more)
+        live.append(active)
+        active = active & more
+    # Row-major over (count, group): each count's characters in order, then the next count's.
+    grid, keep = np.stack(chars, axis=1), np.stack(live, axis=1)
+    return grid[keep].astype(np.uint8).tobytes().decode("ascii")
 
 
 def encode_mask(mask: np.ndarray) -> dict:
