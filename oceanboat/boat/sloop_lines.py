@@ -83,13 +83,18 @@ def check_closed(mesh: trimesh.Trimesh, name: str) -> None:
 # --------------------------------------------------------------------------
 # Lines (design frame: y = 0 at the DWL), functions of x [m] from the middle.
 
+def _ramps(x, low, L):
+    """(fore, aft): 0 at ``low`` [m] rising linearly to 1 at the bow (x = L/2) and at the stern (x = −L/2)."""
+    fore = np.clip((x - low) / (0.5 * L - low), 0.0, 1.0)
+    aft = np.clip((low - x) / (low + 0.5 * L), 0.0, 1.0)
+    return fore, aft
+
+
 def sheer_height(p, x):
     """Height of the sheer above the DWL [m] at x: ``freeboard`` at its lowest, +``sheer`` at the bow."""
     x = np.asarray(x, dtype=float)
     L = p.length
-    xl = LOW_SHEER_X * L
-    fore = np.clip((x - xl) / (0.5 * L - xl), 0.0, 1.0)
-    aft = np.clip((xl - x) / (xl + 0.5 * L), 0.0, 1.0)
+    fore, aft = _ramps(x, LOW_SHEER_X * L, L)
     return p.freeboard + p.sheer * (fore**2 + STERN_SHEER_FRACTION * aft**2)
 
 
@@ -102,9 +107,7 @@ def keel_line(p, x):
     """
     x = np.asarray(x, dtype=float)
     L = p.length
-    xk = LOW_KEEL_X * L
-    fore = np.clip((x - xk) / (0.5 * L - xk), 0.0, 1.0)
-    aft = np.clip((xk - x) / (xk + 0.5 * L), 0.0, 1.0)
+    fore, aft = _ramps(x, LOW_KEEL_X * L, L)
     head = sheer_height(p, 0.5 * L)
     return -p.draft + p.rocker * aft**2 + (p.draft + head) * fore**STEM_EXPONENT
 
@@ -113,9 +116,7 @@ def half_breadth(p, x):
     """Half-breadth of the sheer (deck edge) [m] at x: beam/2 at its widest, 0 at the stem."""
     x = np.asarray(x, dtype=float)
     L, half = p.length, 0.5 * p.beam
-    xb = MAX_BEAM_X * L
-    fore = np.clip((x - xb) / (0.5 * L - xb), 0.0, 1.0)
-    aft = np.clip((xb - x) / (xb + 0.5 * L), 0.0, 1.0)
+    fore, aft = _ramps(x, MAX_BEAM_X * L, L)
     return half * (1.0 - fore**2) * (1.0 - (1.0 - TRANSOM_FRACTION) * aft**2)
 
 
@@ -123,9 +124,7 @@ def deadrise_deg(p, x):
     """Deadrise of the bottom at the keel [deg] at x: ``deadrise`` amidships, a V forward."""
     x = np.asarray(x, dtype=float)
     L = p.length
-    xk = LOW_KEEL_X * L
-    fore = np.clip((x - xk) / (0.5 * L - xk), 0.0, 1.0)
-    aft = np.clip((xk - x) / (xk + 0.5 * L), 0.0, 1.0)
+    fore, aft = _ramps(x, LOW_KEEL_X * L, L)
     base = p.deadrise * (1.0 - (1.0 - STERN_DEADRISE_FRACTION) * aft)
     return base + (BOW_DEADRISE_DEG - base) * fore**2
 
