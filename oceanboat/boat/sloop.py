@@ -90,6 +90,7 @@ from oceanboat.boat.sloop_lines import (  # noqa: F401  (re-exported)
     STERN_SHEER_FRACTION,
     TRANSOM_FRACTION,
     WINDOWS,
+    _ramps,
     bottom_height,
     check_closed,
     deadrise_deg,
