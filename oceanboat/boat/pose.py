@@ -69,7 +69,7 @@ import numpy as np
 
 from oceanboat.boat.scene_boat import boat_draft, boat_export_meshes, boat_speed
 from oceanboat.boat.scene_boat import boom_angle as _boom_angle
-from oceanboat.boat.sloop import shape_only
+from oceanboat.boat.sloop import hull_only
 from oceanboat.boat.wind import NO_GO_DEG, generic_polar, load_polar, true_wind_angle
 from oceanboat.scene.frame import compass_to_world
 from oceanboat.scene.model import Scene
@@ -276,18 +276,8 @@ def _particulars(boat, draft: float) -> HullParticulars:
 
 
 def hull_particulars(scene) -> HullParticulars:
-    """The :class:`HullParticulars` of the scene's boat (cached per boat)."""
-    import dataclasses
-
-
-    # Where the boat is and where it heads do not change its hull: one cache entry per hull
-    # (a fleet of identical boats), not per place.
-
-    b = scene.boat  # nor do its colours
-    hull = dataclasses.replace(b, position=(0.0, 0.0), heading=0.0, sloop=shape_only(b.sloop),
-                               **{name: getattr(type(b)(), name) for name in ("hull_color", "sail_color",
-                                                                              "mast_color")})
-    return _particulars(hull, boat_draft(scene))
+    """The :class:`HullParticulars` of the scene's boat (cached per hull: :func:`~oceanboat.boat.sloop.hull_only`)."""
+    return _particulars(hull_only(scene.boat), boat_draft(scene))
 
 
 # ------------------------------------------------------------------ waves

@@ -190,6 +190,19 @@ def shape_only(p):
     return dataclasses.replace(p, **defaults) if defaults else p
 
 
+#: The boat's colours, which change neither its hull nor its hydrostatics.
+BOAT_COLOURS = ("hull_color", "sail_color", "mast_color")
+
+
+def hull_only(boat):
+    """The ``[boat]`` group ``boat`` reduced to what shapes its hull: at the origin, heading 0,
+    its colours and the sloop's (:func:`shape_only`) at their defaults. Caches keyed on it hold
+    one entry per hull (a fleet of identical boats), not one per place or paint."""
+    default = type(boat)()
+    return dataclasses.replace(boat, position=(0.0, 0.0), heading=0.0, sloop=shape_only(boat.sloop),
+                               **{name: getattr(default, name) for name in BOAT_COLOURS})
+
+
 def _fixed_parts(p):
     """The parts that do not move with the boom (cached per shape: frames pose the same boat)."""
     return _fixed_parts_of(shape_only(p))

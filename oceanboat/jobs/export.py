@@ -106,7 +106,6 @@ from oceanboat.jobs.export_assets import (  # noqa: F401 (moved there; the old n
     fade_distance,
     plugin_normals,
     ring_layout,
-    spectral_maps,
     water_height,
 )
 from oceanboat.jobs.frames import FolderLock

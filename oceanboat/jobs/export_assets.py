@@ -183,24 +183,6 @@ def plugin_normals(mi, water: dict, x: np.ndarray, z: np.ndarray) -> np.ndarray:
     return normal / np.linalg.norm(normal, axis=-1, keepdims=True)
 
 
-def spectral_maps(mi, water: dict, x: np.ndarray, z: np.ndarray, origin) -> tuple[np.ndarray, np.ndarray]:
-    """``spectral_water``'s normals (…, 3) [world] and isotropic α = √(σu² + σc²) (…) at world (x, z), y = 0.
-
-    The first export's bake (flat rings, isotropic roughness), kept for its callers; the
-    export now bakes :func:`spectral_texels` on the displaced mesh. Evaluated by the
-    plugin's kernel at texture coordinates (x, z) − ``origin`` [m].
-    """
-    import drjit as dr
-
-    si = dr.zeros(mi.SurfaceInteraction3f, x.size)
-    si.p = mi.Point3f(x.astype(np.float32).ravel(), 0.0, z.astype(np.float32).ravel())
-    si.uv = mi.Point2f((x - origin[0]).astype(np.float32).ravel(), (z - origin[1]).astype(np.float32).ravel())
-    gx, gz, un_u, un_c = (np.array(g, dtype=np.float64).reshape(x.shape)
-                          for g in mi.load_dict(water).slopes(si)[:4])
-    normal = np.stack([-gx, np.ones_like(gx), -gz], axis=-1)
-    return normal / np.linalg.norm(normal, axis=-1, keepdims=True), np.sqrt(un_u + un_c)
-
-
 def fade_distance(water: dict, camera_height: float) -> float:
     """Distance [m] beyond which the plugin's fading has removed every octave (camera rays)."""
     fpm = water["footprint_per_metre"]
@@ -495,5 +477,5 @@ def _spectral_piece(mi, sea: _Sea, out: Path, name: str, chosen: np.ndarray, hal
 __all__ = ["FAR_RESOLUTION", "FOAM_ALBEDO", "MAX_RINGS", "RING0_MIN", "RING0_PER_HEIGHT",
            "RING_RESOLUTION", "SKY_ROW_FACTOR", "TEXELS_PER_FOOTPRINT", "WATER_MAPS", "WaterPiece",
            "copy_texture", "fade_distance", "mean_foam_cover", "noise_water_pieces", "plugin_normals",
-           "ring_layout", "save_bitmap", "sky_bitmap", "spectral_maps", "spectral_sea_pieces",
+           "ring_layout", "save_bitmap", "sky_bitmap", "spectral_sea_pieces",
            "spectral_texels", "water_height", "write_boat_meshes", "write_ply"]

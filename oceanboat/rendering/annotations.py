@@ -274,17 +274,18 @@ class PixelLabels:
         return mask
 
 
-def pixel_centre_rays(renderer):
+def pixel_centre_rays(renderer, first_row: int = 0, rows: int | None = None):
     """The camera's rays through the centres of the ``renderer``'s pixels, row by row (one per pixel).
 
     Pixel (i, j) is sampled at ((i + 0.5)/W, (j + 0.5)/H) of the film, at time 0 and the lens centre.
+    ``first_row``, ``rows``: only those rows (default: the whole picture).
     """
     import drjit as dr
 
     mi = renderer.mi
     w, h = renderer.scene.render.width, renderer.scene.render.height
-    index = dr.arange(mi.UInt32, w * h)
-    position = mi.Point2f((mi.Float(index % w) + 0.5) / w, (mi.Float(index // w) + 0.5) / h)
+    index = dr.arange(mi.UInt32, w * (h - first_row if rows is None else rows))
+    position = mi.Point2f((mi.Float(index % w) + 0.5) / w, (mi.Float(index // w + first_row) + 0.5) / h)
     ray, _ = renderer.mi_scene.sensors()[0].sample_ray(0.0, 0.5, position, mi.Point2f(0.5, 0.5))
     return ray
 
@@ -447,16 +448,11 @@ def boat_id_rows(renderer, first_row: int, rows: int) -> np.ndarray:
     Unfiltered: each pixel holds the instance id (:func:`instance_id_of`) of what the
     ray through its centre meets first, never a mean across an edge.
     """
-    import drjit as dr
 
     mi = renderer.mi
     scene = renderer.mi_scene
-    w, h = renderer.scene.render.width, renderer.scene.render.height
-    index = dr.arange(mi.UInt32, w * rows)
-    x, y = index % w, index // w + first_row
-    position = mi.Point2f((mi.Float(x) + 0.5) / w, (mi.Float(y) + 0.5) / h)
-    ray, _ = scene.sensors()[0].sample_ray(0.0, 0.5, position, mi.Point2f(0.5, 0.5))
-    pi = scene.ray_intersect_preliminary(ray, coherent=True)
+    w = renderer.scene.render.width
+    pi = scene.ray_intersect_preliminary(pixel_centre_rays(renderer, first_row, rows), coherent=True)
     ids = _instance_ids(mi, scene, pi, pi.is_valid())
     return np.asarray(ids, dtype=np.float32).reshape(rows, w)
 

@@ -321,8 +321,10 @@ def with_wake(frame, t: float, track: Track, foam: bool = True):
 
     Within :data:`WAKE_RADIUS` boat lengths: :func:`wake_height` is added to the
     vertices' heights, and :func:`wake_slope` and (with ``foam``) :func:`wake_foam`
-    fill ``frame.wake`` = (∂h/∂x, foam, ∂h/∂z), the mesh attribute the renderer's
-    water reads. A standing boat leaves the frame as it is.
+    fill ``frame.wake`` = (∂h/∂x, foam, ∂h/∂z) at the vertices, which the renderer's water
+    reads as its ``wake`` image (:func:`oceanboat.sea.surface.wake_image`). The heights and slopes
+    are evaluated on :func:`wake_support` only, the foam on every near vertex. A standing boat
+    leaves the frame as it is.
     """
     if track.speed <= 0.0:
         return frame

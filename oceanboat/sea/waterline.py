@@ -80,14 +80,7 @@ def cockpit_well(scene) -> Well | None:
     """
     if scene.boat.model != "sloop":
         return None
-    b = scene.boat
-    default = type(b)()
-    return _sloop_well(dataclasses.replace(b, position=(0.0, 0.0), heading=0.0, sloop=sloop.shape_only(b.sloop),
-                                           **{name: getattr(default, name) for name in _BOAT_COLOURS}))
-
-
-#: The boat's colours (the sloop's are reset by :func:`oceanboat.boat.sloop.shape_only`).
-_BOAT_COLOURS = ("hull_color", "sail_color", "mast_color")
+    return _sloop_well(sloop.hull_only(scene.boat))
 
 
 def _longest_edge(positions: np.ndarray, faces: np.ndarray, only: np.ndarray | None = None) -> np.ndarray:
