@@ -127,6 +127,7 @@ import numpy as np
 from oceanboat.plugins import rough_water
 from oceanboat.plugins.attribute_bsdf import AttributeBSDF
 from oceanboat.rendering import jit_buffers
+from oceanboat.sea.foam import FOAM_ALBEDO
 
 #: Footprint/wavelength ratios between which a cascade fades out (as the noise water's octaves).
 FADE_START, FADE_END = 0.25, 1.0
@@ -137,8 +138,6 @@ MIN_VARIANCE = 2e-5
 MAX_CASCADES = 6
 _GLOBAL = ("sigma_u2", "sigma_c2", "wind_angle", "footprint_per_metre", "camera_x", "camera_y",
            "camera_z", "int_ior", "foam_threshold", "foam_edge", "wake_inner", "wake_growth")
-#: Albedo of fresh foam (Whitlock et al. 1982: 0.5–0.6 in the visible).
-FOAM_ALBEDO = 0.55
 _PER_CASCADE = ("size", "k_mid", "offset_u", "offset_v", "var_u", "var_c")
 _DEFAULTS = {"sigma_u2": 0.0158, "sigma_c2": 0.0126, "wind_angle": 0.0, "footprint_per_metre": 0.0,
              "camera_x": 0.0, "camera_y": 0.0, "camera_z": 0.0, "int_ior": 1.333, "foam_threshold": -1.0e9,

@@ -31,7 +31,7 @@ position, which sets the cascades' footprint weights):
   frame's s: ∂p/∂u, the wind, as the plugin's);
 * ``water_foam_K.exr`` (whitecaps or the wake's foam on): the foam cover, the
   weight of a stock ``blendbsdf`` between the water and a two-sided Lambertian
-  of albedo :data:`~oceanboat.plugins.spectral_water.FOAM_ALBEDO`.
+  of albedo :data:`~oceanboat.sea.foam.FOAM_ALBEDO`.
 
 The last band's bitmaps are coarse (the sea there is flat, its normal the
 vertical in the slightly curved triangles' frames, its α the whole Cox–Munk
@@ -64,6 +64,7 @@ from oceanboat.scene.model import Scene
 from oceanboat.sea import flat_mesh as sea_mesh
 from oceanboat.sea import mesh as polar_mesh
 from oceanboat.sea import surface
+from oceanboat.sea.foam import FOAM_ALBEDO, cover
 from oceanboat.sea.noise import octave_lattices, octave_noise
 from oceanboat.sea.water import FADE_END, FADE_START, MIN_COS, octave_drift
 from oceanboat.sky import envmap as skymod
@@ -87,9 +88,6 @@ BAKE_ROWS = 256
 #: ``sky.exr`` has this many times the rows of oceanboat's map (columns unchanged): see
 #: :func:`sky_bitmap`. 8: 2049 × 512 texels (12 MB), 0.09° rows.
 SKY_ROW_FACTOR = 8
-#: Albedo of the foam's Lambertian layer: ``spectral_water``'s FOAM_ALBEDO (not imported here:
-#: the plugin imports Mitsuba, which oceanboat.rendering.runtime must load first; a test checks).
-FOAM_ALBEDO = 0.55
 #: Points drawn to estimate the far sea's mean foam cover.
 FOAM_SAMPLES = 1 << 16
 
@@ -386,8 +384,7 @@ def spectral_texels(mi, sea: _Sea, a: np.ndarray, b: np.ndarray, frames) -> dict
     local[outside] = (0.0, 0.0, 1.0)
     foam = np.zeros_like(gx)
     if sea.foam_on:
-        x = np.clip((sea.threshold - jacobian) / max(sea.edge, 1e-6) + 0.5, 0.0, 1.0)
-        foam = np.maximum(x * x * (3.0 - 2.0 * x), np.clip(trail, 0.0, 1.0))
+        foam = np.maximum(cover(jacobian, sea.threshold, max(sea.edge, 1e-6)), np.clip(trail, 0.0, 1.0))
     foam[outside] = 0.0
     return {"normal": local, "alpha_u": np.sqrt(2.0 * un_u), "alpha_v": np.sqrt(2.0 * un_c),
             "foam": foam}

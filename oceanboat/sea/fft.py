@@ -15,10 +15,11 @@ import scipy.fft
 
 
 def fft_workers() -> int:
-    """Threads an FFT may use: ``OCEANBOAT_THREADS`` (a Dask worker's share of the cores), else every core."""
+    """Threads an FFT may use: ``OCEANBOAT_THREADS`` (a local Dask worker's share of the cores, set by
+    :mod:`oceanboat.jobs.cluster`, which also gives Dr.Jit that many), else every core, as Dr.Jit."""
     threads = os.environ.get("OCEANBOAT_THREADS")
-    if threads and threads.isdigit() and int(threads) > 0:
-        return int(threads)
+    if threads:
+        return max(1, int(threads))
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
 
 

@@ -92,6 +92,9 @@ THRESHOLD = 0.1315
 FOAM_CASCADES = 2
 #: Width of the soft edge in J_T, from no foam (J_T = J_thr + EDGE/2) to full (J_thr − EDGE/2).
 EDGE = 0.02
+#: Albedo of fresh foam (Whitlock et al. 1982: 0.5–0.6 in the visible): ``spectral_water``'s
+#: Lambertian foam layer and the export's.
+FOAM_ALBEDO = 0.55
 #: The calibration's sample: seeds of the sea, times [s], lattice points per side.
 FIT_SEEDS = tuple(range(8))
 FIT_TIMES = (0.0, 37.3, 81.1)
@@ -167,11 +170,15 @@ def memory_jacobian(ocean, x, z, t: float, memory: float = DEFAULT_MEMORY) -> np
     return total
 
 
-def coverage(jacobian, memory: float = DEFAULT_MEMORY, threshold: float = THRESHOLD) -> np.ndarray:
-    """Foam cover 0–1 of J_T values: a smoothstep over :data:`EDGE` around 1 − ``threshold``/``memory``."""
-    limit = jacobian_threshold(memory, threshold)
-    s = np.clip((limit - np.asarray(jacobian, dtype=float)) / EDGE + 0.5, 0.0, 1.0)
+def cover(jacobian, limit: float, edge: float = EDGE) -> np.ndarray:
+    """Foam cover 0–1 of J_T values: a smoothstep over ``edge`` around ``limit`` (foam below it)."""
+    s = np.clip((limit - np.asarray(jacobian, dtype=float)) / edge + 0.5, 0.0, 1.0)
     return s * s * (3.0 - 2.0 * s)
+
+
+def coverage(jacobian, memory: float = DEFAULT_MEMORY, threshold: float = THRESHOLD) -> np.ndarray:
+    """Foam cover 0–1 of J_T values: :func:`cover` over :data:`EDGE` around 1 − ``threshold``/``memory``."""
+    return cover(jacobian, jacobian_threshold(memory, threshold))
 
 
 def foam_coverage(ocean, x, z, t: float, memory: float = DEFAULT_MEMORY,
