@@ -6,7 +6,8 @@ Cases (each a ratio against a reference measured in the same run, on the same sc
   with ``water.model = "spectral"`` against the same scene with
   ``water.model = "noise"`` (target ≤ 1.5), and ``whitted`` against ``path``
   samples per second on the spectral sea (target ≥ 1.0). Warm renders: the
-  median of ``--repeats`` after one compiling render.
+  median of ``--repeats`` after one compiling render each, the four scenes
+  interleaved (wall and process CPU time).
 * **animation**: frames 2..N of a water-time animation through
   ``Renderer.update`` (the sea's FFTs, the mesh rewrite, the BVH rebuild and
   the texture upload included) against a warm single render (target ≤ 1.4),
@@ -27,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -57,17 +59,41 @@ def _warm(renderer, repeats: int) -> float:
 
 
 def cost(width: int, height: int, spp: int, repeats: int) -> dict:
+    """The four renderers (noise/spectral × whitted/path), each warmed, then ``repeats``
+    rounds of one render each, interleaved so that a shared machine's load falls on all
+    alike. Reported: the median wall time and process CPU time of each, and the ratios of
+    the medians."""
     import oceanboat
 
     size = dict(render__width=width, render__height=height, render__spp=spp)
-    times = {}
+    renderers = {}
     for model in ("noise", "spectral"):
         for integrator in ("whitted", "path"):
-            scene = _scene(water__model=model, render__integrator=integrator, **size)
-            times[f"{model}/{integrator}"] = _warm(oceanboat.Renderer(scene), repeats)
-    return {"seconds": times,
+            renderer = oceanboat.Renderer(_scene(water__model=model, render__integrator=integrator,
+                                                 **size))
+            renderer.render(seed=99)  # compiles, or reads the kernel cache
+            renderers[f"{model}/{integrator}"] = renderer
+    wall = {key: [] for key in renderers}
+    cpu = {key: [] for key in renderers}
+    for i in range(repeats):
+        for key, renderer in renderers.items():
+            t, c = time.perf_counter(), _cpu_seconds()
+            renderer.render(seed=i + 1)
+            wall[key].append(time.perf_counter() - t)
+            cpu[key].append(_cpu_seconds() - c)
+    times = {key: statistics.median(v) for key, v in wall.items()}
+    cpu_times = {key: statistics.median(v) for key, v in cpu.items()}
+    return {"seconds": times, "cpu_seconds": cpu_times,
             "spectral_over_noise_whitted": times["spectral/whitted"] / times["noise/whitted"],
+            "spectral_over_noise_whitted_cpu": cpu_times["spectral/whitted"] / cpu_times["noise/whitted"],
+            "spectral_over_noise_path": times["spectral/path"] / times["noise/path"],
             "whitted_over_path_samples_per_s": times["spectral/path"] / times["spectral/whitted"]}
+
+
+def _cpu_seconds() -> float:
+    """User + system CPU time of this process so far [s]."""
+    t = os.times()
+    return t.user + t.system
 
 
 def animation(width: int, height: int, spp: int, frames: int, repeats: int) -> dict:

@@ -173,7 +173,10 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
         medium = mi.MediumPtr(medium)            # the absorbing medium the ray is in
 
         while dr.hint(active, max_iterations=self.max_depth, label="hazy_path"):
-            si = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=depth == 0,
+            # Coherent (Embree's packet traversal) for the camera rays and the first
+            # bounce, which off the sea is a near-mirror one; later bounces (diffuse,
+            # and the sky's light samples) are not: all coherent cost 15 % more.
+            si = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=depth <= 1,
                                      active=active)
             if absorbing:
                 β = _absorbed(medium, si, β, active)

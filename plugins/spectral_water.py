@@ -126,6 +126,7 @@ import numpy as np
 
 from oceanboat.plugins import rough_water
 from oceanboat.plugins.attribute_bsdf import AttributeBSDF
+from oceanboat.plugins.tile_lookup import bilinear_repeat
 from oceanboat.rendering import jit_buffers
 from oceanboat.sea.foam import FOAM_ALBEDO
 
@@ -176,17 +177,11 @@ class SpectralWater(AttributeBSDF):
             if tensor.ndim != 3 or tensor.shape[2] != 4:
                 raise ValueError(f"spectral_water: {key} must have 4 channels, not shape {tensor.shape}")
             self.data.append(tensor)
-        self.textures = [mi.Texture2f(t, use_accel=False, filter_mode=dr.FilterMode.Linear,
-                                      wrap_mode=dr.WrapMode.Repeat) for t in self.data]
         self.wake = None
         if "wake" in props:
             self.wake = jit_buffers.opaque(mi.TensorXf, np.array(props.get("wake"), copy=False))
             if self.wake.ndim != 3 or self.wake.shape[2] != 4:
                 raise ValueError(f"spectral_water: wake must have 4 channels, not shape {self.wake.shape}")
-            # Repeat around the spokes; the rings' coordinate is clamped to their texels.
-            self.wake_texture = mi.Texture2f(self.wake, use_accel=False,
-                                             filter_mode=dr.FilterMode.Linear,
-                                             wrap_mode=dr.WrapMode.Repeat)
         self.parameters_changed()
         reflection, transmission = rough_water.lobe_flags(self.roughness)
         foam = mi.BSDFFlags.DiffuseReflection | mi.BSDFFlags.FrontSide | mi.BSDFFlags.BackSide
@@ -219,14 +214,10 @@ class SpectralWater(AttributeBSDF):
         self.data = [t if isinstance(t, mi.TensorXf) else jit_buffers.opaque(mi.TensorXf, t)
                      for t in self.data]
         dr.make_opaque(*self.data)
-        for texture, tensor in zip(self.textures, self.data, strict=True):
-            texture.set_tensor(tensor)
-        self.inv_n = [1.0 / t.shape[0] for t in self.data]
         if self.wake is not None:
             if not isinstance(self.wake, mi.TensorXf):
                 self.wake = jit_buffers.opaque(mi.TensorXf, self.wake)
             dr.make_opaque(self.wake)
-            self.wake_texture.set_tensor(self.wake)
             self.inv_log_growth = 1.0 / dr.log(self.wake_growth)
             dr.make_opaque(self.inv_log_growth)
 
@@ -257,13 +248,12 @@ class SpectralWater(AttributeBSDF):
         squeeze = mi.Float(0.0)
         var_u = mi.Float(0.0)
         var_c = mi.Float(0.0)
-        for c, texture in enumerate(self.textures):
-            # Texel centres sit half a texel in; the grid's points at its corners.
-            half = 0.5 * self.inv_n[c]
+        for c, tensor in enumerate(self.data):
+            rows, columns = tensor.shape[0], tensor.shape[1]
             size = getattr(self, f"size_{c}")
-            uv = mi.Point2f(si.uv.x / size + getattr(self, f"offset_u_{c}") + half,
-                            si.uv.y / size + getattr(self, f"offset_v_{c}") + half)
-            values = texture.eval(uv)
+            values = bilinear_repeat(tensor.array, rows, columns,
+                                     (si.uv.x / size + getattr(self, f"offset_u_{c}")) * columns,
+                                     (si.uv.y / size + getattr(self, f"offset_v_{c}")) * rows)
             w = weights[c]
             gx += w * values[0]
             gz += w * values[1]
@@ -290,8 +280,9 @@ class SpectralWater(AttributeBSDF):
         x, z = si.uv.x, si.uv.y
         r = dr.maximum(dr.sqrt(x * x + z * z), self.wake_inner)
         ring = dr.minimum(dr.log(r / self.wake_inner) * self.inv_log_growth, rings - 1.0)
-        u = dr.atan2(z, x) * (0.5 / math.pi) + (1.0 + 0.5 / spokes)
-        value = self.wake_texture.eval(mi.Point2f(u, (ring + 0.5) / rings))
+        # The rings are not repeated: ring ≤ rings − 1 gives row 0 no weight.
+        value = bilinear_repeat(self.wake.array, rings, spokes,
+                                dr.atan2(z, x) * (0.5 * spokes / math.pi), ring)
         return mi.Vector3f(value[0], value[1], value[2])
 
     def frame(self, si):
