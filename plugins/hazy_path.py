@@ -171,12 +171,16 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
         prev_bsdf_delta = mi.Bool(True)          # whether it was a delta lobe
         absorbing = self.absorbing or any(s.interior_medium() is not None for s in scene.shapes())
         medium = mi.MediumPtr(medium)            # the absorbing medium the ray is in
+        seas = [mi.ShapePtr(s) for s in scene.shapes() if s.id() == "water"]
 
         while dr.hint(active, max_iterations=self.max_depth, label="hazy_path"):
-            # Coherent (Embree's packet traversal) for the camera rays and the first
-            # bounce, which off the sea is a near-mirror one; later bounces (diffuse,
-            # and the sky's light samples) are not: all coherent cost 15 % more.
-            si = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=depth <= 1,
+            # Coherent (Embree's packet traversal) for the camera rays and the bounces off
+            # the sea, a near mirror; the others (diffuse) are not: all coherent cost 15 %
+            # more. (A packet, one pixel's samples, traverses coherently if all its lanes ask.)
+            coherent = depth == 0
+            for sea in seas:
+                coherent |= prev_si.shape == sea
+            si = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=coherent,
                                      active=active)
             if absorbing:
                 β = _absorbed(medium, si, β, active)
