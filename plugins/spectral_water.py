@@ -23,7 +23,9 @@ Spectral sea water (:monosp:`spectral_water`)
    - Cascade c's fields on its N×N grid, 4 channels: ∂η/∂x, ∂η/∂z
      (:func:`oceanboat.sea.waves.Ocean.fields`), the whitecaps' past-averaged
      squeeze λ∇·D̃ (:func:`oceanboat.sea.foam.memory_fields`; 0 on cascades
-     that make no whitecaps) and 0 (unused). Grid point (j, i) lies at
+     that make no whitecaps, which must be those past the first
+     :data:`oceanboat.sea.foam.FOAM_CASCADES`: where such a cascade's weight
+     is 0 its texels are not read) and 0 (unused). Grid point (j, i) lies at
      x = i·L_c/N, z = j·L_c/N from the texture origin.
  * - size_<c>, k_mid_<c>
    - |float|
@@ -128,7 +130,7 @@ from oceanboat.plugins import rough_water
 from oceanboat.plugins.attribute_bsdf import AttributeBSDF
 from oceanboat.plugins.tile_lookup import bilinear_repeat
 from oceanboat.rendering import jit_buffers
-from oceanboat.sea.foam import FOAM_ALBEDO
+from oceanboat.sea.foam import FOAM_ALBEDO, FOAM_CASCADES
 
 #: Footprint/wavelength ratios between which a cascade fades out (as the noise water's octaves).
 FADE_START, FADE_END = 0.25, 1.0
@@ -251,10 +253,14 @@ class SpectralWater(AttributeBSDF):
         for c, tensor in enumerate(self.data):
             rows, columns = tensor.shape[0], tensor.shape[1]
             size = getattr(self, f"size_{c}")
+            w = weights[c]
+            # A cascade without whitecaps (oceanboat.sea.foam.FOAM_CASCADES: only the
+            # longest make them) adds nothing where its weight is 0: its texels are not
+            # read there (most of the sea past ~25 m for the two shortest).
+            read = True if c < FOAM_CASCADES else w > 0.0
             values = bilinear_repeat(tensor.array, rows, columns,
                                      (si.uv.x / size + getattr(self, f"offset_u_{c}")) * columns,
-                                     (si.uv.y / size + getattr(self, f"offset_v_{c}")) * rows)
-            w = weights[c]
+                                     (si.uv.y / size + getattr(self, f"offset_v_{c}")) * rows, read)
             gx += w * values[0]
             gz += w * values[1]
             squeeze += values[2]

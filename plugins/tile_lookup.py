@@ -27,7 +27,7 @@ def _wrapped(corner, size: int):
     return mi.UInt32(dr.clip(index, 0.0, size - 1.0))
 
 
-def bilinear_repeat(texels, rows: int, columns: int, u, v):
+def bilinear_repeat(texels, rows: int, columns: int, u, v, active=True):
     """The bilinear value of a rows × columns × 4 image repeated over the plane.
 
     Parameters
@@ -39,6 +39,8 @@ def bilinear_repeat(texels, rows: int, columns: int, u, v):
     u, v : mi.Float
         The point in texels along the columns and the rows: grid point (row j,
         column i) lies at (u, v) = (i, j), and (u + columns, v) is the same point.
+    active : mi.Bool
+        The lanes to read; the others get 0 (and load nothing).
 
     Returns
     -------
@@ -53,8 +55,8 @@ def bilinear_repeat(texels, rows: int, columns: int, u, v):
     iu1 = dr.select(iu == columns - 1, 0, iu + 1)
     row0 = iv * columns
     row1 = dr.select(iv == rows - 1, 0, row0 + columns)
-    q00 = dr.gather(mi.Vector4f, texels, row0 + iu)
-    q01 = dr.gather(mi.Vector4f, texels, row0 + iu1)
-    q10 = dr.gather(mi.Vector4f, texels, row1 + iu)
-    q11 = dr.gather(mi.Vector4f, texels, row1 + iu1)
+    q00 = dr.gather(mi.Vector4f, texels, row0 + iu, active)
+    q01 = dr.gather(mi.Vector4f, texels, row0 + iu1, active)
+    q10 = dr.gather(mi.Vector4f, texels, row1 + iu, active)
+    q11 = dr.gather(mi.Vector4f, texels, row1 + iu1, active)
     return dr.lerp(dr.lerp(q00, q01, tu), dr.lerp(q10, q11, tu), tv)
