@@ -50,9 +50,10 @@ Whitted ray tracer (:monosp:`whitted`)
  * - deep_water
    - |bool|
    - Read the environment for a child refracted down into the sea (the shape
-     ``water``) whose line misses every boat's bounding box, instead of
-     tracing it: it could only escape (a quarter of the rays on the spectral
-     sea). False traces every refracted child, for tests. (Default: true)
+     ``water``), or a mirror child that the normal map tilted down into it,
+     whose line misses every boat's bounding box, instead of tracing it: it
+     could only escape (a quarter of the rays on the spectral sea). False
+     traces every child, for tests. (Default: true)
  * - shadow_threshold
    - |float|
    - Russian roulette on shadow rays: a light sample whose unshadowed
@@ -375,14 +376,14 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         return local, rays
 
     def _into_the_deep(self, env, seas, boxes, si, d_t, live_t):
-        """The refracted children that go down into the sea and can meet nothing there.
+        """The children ``live_t`` (direction ``d_t``) that go down into the sea and can meet nothing there.
 
         Under the sea surface there is only the deep water (the environment's lower
         hemisphere) and the boats' hulls: a child refracted down at a point of the sea
-        whose line misses every boat's bounding box would only escape, so its radiance is
-        read from the environment here instead of traced (a quarter of the rays on the
-        spectral sea). ``seas``: the sea shapes; ``boxes``: the boats' bounding boxes (None:
-        unknown, every child is traced).
+        (or a mirror child tilted into it) whose line misses every boat's bounding box
+        would only escape, so its radiance is read from the environment here instead of
+        traced (a quarter of the rays on the spectral sea). ``seas``: the sea shapes;
+        ``boxes``: the boats' bounding boxes (None: unknown, every child is traced).
         Returns (that radiance, 0 elsewhere; the children still to trace).
         """
         if env is None or not seas or boxes is None or not self.deep_water:
@@ -455,6 +456,13 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             live_t &= dr.dot(d_t, si.n) * side_v < 0
         deep_water, live_t = self._into_the_deep(env, seas, boxes, si, d_t, live_t)
         local += w_t * deep_water
+        # A mirror child that the normal map tilted into the surface goes down into the
+        # sea as well: read the deep water for it too, as the flat noise water's mesh lets
+        # it escape there (on the displaced sea it would be traced under the waves).
+        into = live_r & (dr.dot(d_r, si.n) * dr.dot(v, si.n) < 0)
+        deep_mirror, traced = self._into_the_deep(env, seas, boxes, si, d_r, into)
+        live_r &= ~into | traced
+        local += w_r * deep_mirror
         # The glint's mirror child must not see the sun again (light sampling found it).
         hide_r = shade & (glint > 0.5)
         # Beer–Lambert: a refracted ray that enters the object (against its geometric
