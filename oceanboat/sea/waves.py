@@ -365,7 +365,8 @@ def bilinear(grid: np.ndarray, u, v) -> np.ndarray:
     """Periodic bilinear lookup of ``grid`` (N, N, C) at texture coordinates (u, v) (cycles).
 
     Texel (j, i) sits at u = i / N, v = j / N (as the grid's sample points, not
-    texel centres; the renderer offsets its lookups by half a texel to match).
+    texel centres; the renderer's :func:`oceanboat.plugins.tile_lookup.bilinear_repeat`
+    reads its cascades the same way).
     Returns (..., C).
     """
     n = grid.shape[0]
