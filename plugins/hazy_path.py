@@ -71,6 +71,7 @@ import drjit as dr
 import mitsuba as mi
 
 from .airlight import horizon_radiance
+from .scene_reads import sea_shapes
 
 
 def _absorbed(medium, si, β, active):
@@ -171,7 +172,7 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
         prev_bsdf_delta = mi.Bool(True)          # whether it was a delta lobe
         absorbing = self.absorbing or any(s.interior_medium() is not None for s in scene.shapes())
         medium = mi.MediumPtr(medium)            # the absorbing medium the ray is in
-        seas = [mi.ShapePtr(s) for s in scene.shapes() if s.id() == "water"]
+        seas = sea_shapes(scene)
 
         while dr.hint(active, max_iterations=self.max_depth, label="hazy_path"):
             # Coherent (Embree's packet traversal) for the camera rays and the bounces off

@@ -2,12 +2,11 @@
 
 Dr.Jit's ``Texture2f`` (linear filter, repeat) computes the same value, but in
 the LLVM backend it wraps each corner's integer index by a division and reads
-through its general N-dimensional path. The sea reads four such images at every
-water hit, about a third of a whitted render of the default scene (1280×720×16:
-1.55 s, 1.04 s without them); with this lookup the render went from 1.63 to
-1.56 s (interleaved runs). Here the wrap is done once per axis in floating
-point, exactly for any size, and each corner is one packet gather of its four
-channels.
+through its general N-dimensional path. The sea reads up to four such images
+and the wake at every water hit; with this lookup the default scene's whitted
+render (1280×720×16) went from 1.63 to 1.56 s (interleaved runs). Here the wrap
+is done once per axis in floating point, exactly for any size, and each corner
+is one packet gather of its four channels.
 """
 
 from __future__ import annotations

@@ -142,57 +142,7 @@ import drjit as dr
 import mitsuba as mi
 
 from .airlight import horizon_radiance
-from .attributes import SCALAR_ATTRIBUTES
-
-
-def _fetch_attributes(bsdf, si, wos, active):
-    """All shading attributes of one BSDF and its glint toward the light samples ``wos``
-    (local directions), in a single dispatch (one virtual call).
-
-    A BSDF whose ``oceanboat_glint`` is true (the water's glossy glint) answers
-    ``eval`` toward each ``wo`` in the same call as its attributes, so the
-    shading frame they share (the spectral sea's cascade lookups, its wake and
-    foam) is traced once; the others answer 0. Stock Mitsuba BSDFs do not
-    answer the attribute names: they shade as Lambert with their diffuse
-    reflectance, opaque.
-    """
-    glints = [mi.Color3f(0.0) for _ in wos]
-    if getattr(bsdf, "oceanboat_attributes", False):  # plugins.attributes.AttributeBSDF
-        scalars = [mi.Float(bsdf.eval_attribute_1(name, si, active)) for name in SCALAR_ATTRIBUTES]
-        color = mi.Color3f(bsdf.eval_attribute_3("color", si, active))
-        normal = mi.Vector3f(bsdf.eval_attribute_3("normal", si, active))
-        if getattr(bsdf, "oceanboat_glint", False):
-            ctx = mi.BSDFContext()
-            glints = [mi.Color3f(bsdf.eval(ctx, si, wo, active)) for wo in wos]
-    else:
-        zero = mi.Float(0.0)
-        scalars = [zero, mi.Float(1.0), zero, zero, zero, zero, mi.Float(1.0), zero, zero, zero]
-        color = mi.Color3f(bsdf.eval_diffuse_reflectance(si, active))
-        n = si.sh_frame.n
-        normal = mi.Vector3f(dr.select(dr.dot(n, si.n) < 0, -n, n))
-    return (*scalars, color, normal, *glints)
-
-
-def _fetch_slope_variance(bsdf, si, active):
-    """The unresolved slope variance (σu², 0, σc²) a BSDF hands to its roughness (0 for others)."""
-    if getattr(bsdf, "oceanboat_attributes", False):  # plugins.attributes.AttributeBSDF
-        return mi.Vector3f(bsdf.eval_attribute_3("slope_variance", si, active))
-    return mi.Vector3f(0.0)
-
-
-def _fetch_foam(bsdf, si, active):
-    """The whitecap cover 0–1 of the spectral sea at ``si`` (0 for every other BSDF)."""
-    if getattr(bsdf, "oceanboat_attributes", False):  # plugins.attributes.AttributeBSDF
-        return mi.Float(bsdf.eval_attribute_1("foam", si, active))
-    return mi.Float(0.0)
-
-
-def _fetch_kt(bsdf, si, active):
-    """The shadow transparency and the absorption (1/m) of one BSDF (0, 0 for stock BSDFs)."""
-    if getattr(bsdf, "oceanboat_attributes", False):  # plugins.attributes.AttributeBSDF
-        return (mi.Float(bsdf.eval_attribute_1("kt", si, active)),
-                mi.Float(bsdf.eval_attribute_1("attenuation", si, active)))
-    return mi.Float(0.0), mi.Float(0.0)
+from .scene_reads import boat_boxes, boat_shapes, fetch_attributes, fetch_kt, primary_aovs, sea_shapes
 
 
 def _ambient_value(value):
@@ -204,42 +154,6 @@ def _ambient_value(value):
         c = value.eval(dr.zeros(mi.SurfaceInteraction3f))
         return (c.x[0], c.y[0], c.z[0])
     return (float(value[0]), float(value[1]), float(value[2]))
-
-
-def _primary_aovs(si, nf, first, boat_shapes, depth, n, boat, slope, foam):
-    """The AOVs (depth, normal, boat mask, slope variance, foam) updated at the primary hits ``first``."""
-    is_boat = mi.Bool(False)
-    for ptr in boat_shapes:
-        is_boat |= (si.shape == ptr) | (si.instance == ptr)  # a fleet's boats are instances
-    bsdf = dr.select(first, si.bsdf(), mi.BSDFPtr(None))
-    return (dr.select(first, si.t, depth), dr.select(first, nf, n),
-            dr.select(first & is_boat, 1.0, boat),
-            dr.select(first, dr.dispatch(bsdf, _fetch_slope_variance, si, first), slope),
-            dr.select(first, dr.dispatch(bsdf, _fetch_foam, si, first), foam))
-
-
-def _boat_boxes(scene):
-    """One world bounding box per boat (its parts' union; ``boat_hull``, ``boat_sails`` → ``boat``).
-
-    Opaque: the render kernel takes the corners as inputs, so a boat that moves between
-    frames does not change the kernel (as literals they did: a recompile per frame).
-    None when a boat is an instance (a fleet's): Mitsuba 3.9 keeps an instance's box of
-    the transform it was loaded with after its ``to_world`` is updated in place (measured
-    on a dataset's fleet boat, 1.7 m off), so it cannot bound the boat.
-    """
-    boxes = {}
-    for shape in scene.shapes():
-        if shape.id().startswith("boat"):
-            if shape.class_name() == "Instance":
-                return None
-            box = boxes.setdefault(shape.id().split("_")[0], mi.ScalarBoundingBox3f())
-            box.expand(shape.bbox())
-    result = []
-    for box in boxes.values():
-        low, high = mi.Point3f(*box.min), mi.Point3f(*box.max)
-        dr.make_opaque(low, high)
-        result.append(mi.BoundingBox3f(low, high))
-    return result
 
 
 def _max3(c):
@@ -321,7 +235,7 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             if self.count_rays:
                 rays += dr.select(loop, 1.0, 0.0)
             valid = loop & hit.is_valid()
-            kt, a = dr.dispatch(dr.select(valid, hit.bsdf(), mi.BSDFPtr(None)), _fetch_kt, hit,
+            kt, a = dr.dispatch(dr.select(valid, hit.bsdf(), mi.BSDFPtr(None)), fetch_kt, hit,
                                 valid)
             # Leaving an absorbing object: Beer–Lambert over the segment inside it.
             leave = valid & (a > 0) & (dr.dot(ray.d, hit.n) > 0)
@@ -409,12 +323,12 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         reflection hides emitters, the absorption 1/m along the refracted ray).
         """
         # The lights are sampled before the attributes are read: the glint toward each
-        # sample comes from the same dispatch (see _fetch_attributes).
+        # sample comes from the same dispatch (see fetch_attributes).
         light_samples = [light.sample_direction(si, u, shade)
                          for light, u in zip(lights, samples, strict=True)]
         wos = [si.to_local(ds.d) for ds, _ in light_samples]
         (ka, kd, ks, p, kr, kt, ior, fresnel, glint, att, color, n, *glints) = dr.dispatch(
-            dr.select(shade, si.bsdf(), mi.BSDFPtr(None)), _fetch_attributes, si, wos, shade)
+            dr.select(shade, si.bsdf(), mi.BSDFPtr(None)), fetch_attributes, si, wos, shade)
         v = -ray.d
         nf = dr.select(dr.dot(n, v) < 0, -n, n)  # two-sided shading
 
@@ -565,11 +479,11 @@ class WhittedIntegrator(mi.SamplingIntegrator):
     def sample(self, scene, sampler, ray, medium=None, active=True):
         env = scene.environment()
         lights = [e for e in scene.emitters() if env is None or e is not env]
-        boat_shapes = [mi.ShapePtr(s) for s in scene.shapes() if s.id().startswith("boat")]
+        boats = boat_shapes(scene)
         # For _into_the_deep. (Not in a tuple with ``env``: a container read inside the loop
         # joins its state, and the environment's map with it.)
-        seas = [mi.ShapePtr(s) for s in scene.shapes() if s.id() == "water"]
-        boat_boxes = _boat_boxes(scene)
+        seas = sea_shapes(scene)
+        boxes = boat_boxes(scene)
         want_aovs = self.aovs
         max_depth = self.max_depth
 
@@ -607,14 +521,14 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             roulette = [sampler.next_1d(shade) for _ in lights] if self.shadow_threshold > 0 else []
             (local, n_rays, nf, *children) = dr.if_stmt(
                 (si, ray, beta, depth, shade, samples, roulette), shade,
-                lambda *args: self._shade(scene, lights, env, seas, boat_boxes, *args),
+                lambda *args: self._shade(scene, lights, env, seas, boxes, *args),
                 lambda *args: self._no_shade(*args),
                 label="whitted_shade")
             result += beta * local
             if self.count_rays:
                 rays += n_rays
             if want_aovs:
-                aov = _primary_aovs(si, nf, primary & active & si.is_valid(), boat_shapes, *aov)
+                aov = primary_aovs(si, nf, primary & active & si.is_valid(), boats, *aov)
 
             (active, ray, beta, depth, hide, att), pending = self._follow(
                 sampler, children, (active, ray, beta, depth, hide, att), pending)
