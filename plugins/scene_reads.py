@@ -1,8 +1,9 @@
 """What the integrators read of the scene and of its hits.
 
-* The shapes that are the sea (id ``water``) and the boats (ids ``boat…``), as pointers
-  a kernel compares a hit's shape with (:func:`sea_shapes`, :func:`boat_shapes`), and the
-  boats' bounding boxes (:func:`boat_boxes`).
+* The shapes that are the sea (id ``water``), as pointers a kernel compares a hit's shape
+  with (:func:`sea_shapes`); the boats' numbers (``boat_id.Y``, read from the shape ids) as
+  tables a kernel looks a hit up in (:mod:`.boat_ids`); and each boat's bounding box
+  (:func:`boat_boxes`).
 * For ``whitted``: a hit's shading attributes from any BSDF in one dispatch
   (:func:`fetch_attributes`; oceanboat's BSDFs answer them, stock ones shade as
   Lambert), a shadow blocker's transparency (:func:`fetch_kt`), and the AOVs at the
@@ -13,18 +14,15 @@ from __future__ import annotations
 
 import drjit as dr
 import mitsuba as mi
+import numpy as np
 
 from .attributes import SCALAR_ATTRIBUTES
+from .boat_ids import boat_number, boat_number_at, merged_runs
 
 
 def sea_shapes(scene) -> list:
     """The sea's shapes (id ``water``) of the loaded ``scene``, as ``mi.ShapePtr``."""
     return [mi.ShapePtr(s) for s in scene.shapes() if s.id() == "water"]
-
-
-def boat_shapes(scene) -> list:
-    """The boats' shapes (ids ``boat…``; a fleet's instances too) of ``scene``, as ``mi.ShapePtr``."""
-    return [mi.ShapePtr(s) for s in scene.shapes() if s.id().startswith("boat")]
 
 
 def fetch_attributes(bsdf, si, wos, active):
@@ -78,11 +76,12 @@ def fetch_kt(bsdf, si, active):
     return mi.Float(0.0), mi.Float(0.0)
 
 
-def primary_aovs(si, nf, first, boat_shapes, depth, n, boat, slope, foam):
-    """The AOVs (depth, normal, boat mask, slope variance, foam) updated at the primary hits ``first``."""
-    is_boat = mi.Bool(False)
-    for ptr in boat_shapes:
-        is_boat |= (si.shape == ptr) | (si.instance == ptr)  # a fleet's boats are instances
+def primary_aovs(si, nf, first, boat_numbers, depth, n, boat, slope, foam):
+    """The AOVs (depth, normal, boat mask, slope variance, foam) updated at the primary hits ``first``.
+
+    ``boat_numbers``: the scene's :func:`~.boat_ids.boat_number_table`.
+    """
+    is_boat = boat_number_at(boat_numbers, si, first) > 0
     bsdf = dr.select(first, si.bsdf(), mi.BSDFPtr(None))
     return (dr.select(first, si.t, depth), dr.select(first, nf, n),
             dr.select(first & is_boat, 1.0, boat),
@@ -91,7 +90,8 @@ def primary_aovs(si, nf, first, boat_shapes, depth, n, boat, slope, foam):
 
 
 def boat_boxes(scene):
-    """One world bounding box per boat (its parts' union; ``boat_hull``, ``boat_sails`` → ``boat``).
+    """One world bounding box per boat (its parts' union: ``boat_hull``, ``boat_sails`` → boat 1;
+    a fleet's merged meshes split into their boats' runs of vertices).
 
     Opaque: the render kernel takes the corners as inputs, so a boat that moves between
     frames does not change the kernel (as literals they did: a recompile per frame).
@@ -99,19 +99,33 @@ def boat_boxes(scene):
     the transform it was loaded with after its ``to_world`` is updated in place (measured
     on a dataset's fleet boat, 1.7 m off), so it cannot bound the boat.
     """
-    boxes = {}
+    low: dict = {}
+    high: dict = {}
+
+    def expand(number, lo, hi):
+        low[number] = np.minimum(low.get(number, lo), lo)
+        high[number] = np.maximum(high.get(number, hi), hi)
+
     for shape in scene.shapes():
-        if shape.id().startswith("boat"):
-            if shape.class_name() == "Instance":
-                return None
-            box = boxes.setdefault(shape.id().split("_")[0], mi.ScalarBoundingBox3f())
-            box.expand(shape.bbox())
+        if not shape.id().startswith("boat"):
+            continue
+        if shape.class_name() == "Instance":
+            return None
+        runs = merged_runs(shape)
+        if runs is None:
+            box = shape.bbox()
+            expand(boat_number(shape.id()), np.array(box.min), np.array(box.max))
+            continue
+        numbers, per_boat, _ = runs
+        vertices = np.asarray(shape.vertex_positions_buffer(), dtype=np.float32).reshape(len(numbers), per_boat, 3)
+        for number, lo, hi in zip(numbers, vertices.min(axis=1), vertices.max(axis=1), strict=True):
+            expand(number, lo, hi)
     result = []
-    for box in boxes.values():
-        low, high = mi.Point3f(*box.min), mi.Point3f(*box.max)
-        dr.make_opaque(low, high)
-        result.append(mi.BoundingBox3f(low, high))
+    for number in low:
+        lo, hi = (mi.Point3f(*(float(c) for c in corner)) for corner in (low[number], high[number]))
+        dr.make_opaque(lo, hi)
+        result.append(mi.BoundingBox3f(lo, hi))
     return result
 
 
-__all__ = ["boat_boxes", "boat_shapes", "fetch_attributes", "fetch_kt", "primary_aovs", "sea_shapes"]
+__all__ = ["boat_boxes", "fetch_attributes", "fetch_kt", "primary_aovs", "sea_shapes"]

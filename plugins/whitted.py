@@ -149,7 +149,16 @@ import drjit as dr
 import mitsuba as mi
 
 from .airlight import horizon_radiance
-from .scene_reads import boat_boxes, boat_shapes, fetch_attributes, fetch_kt, primary_aovs, sea_shapes
+from .boat_ids import boat_number_table
+from .scene_reads import boat_boxes, fetch_attributes, fetch_kt, primary_aovs, sea_shapes
+
+
+def _missing_every_box(boxes, ray, down):
+    """``down`` without the lanes whose ``ray`` meets one of the bounding ``boxes`` ahead."""
+    for box in boxes:
+        hit, _, far = box.ray_intersect(ray)
+        down &= ~(hit & (far > 0.0))
+    return down
 
 
 def _ambient_value(value):
@@ -319,10 +328,10 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         for sea in seas:
             at_sea |= si.shape == sea
         down = live_t & at_sea & (d_t.y < 0.0)
-        ray = mi.Ray3f(si.p, d_t)
-        for box in boxes:
-            hit, _, far = box.ray_intersect(ray)
-            down &= ~(hit & (far > 0.0))
+        # In a symbolic conditional: a SIMD packet with no such child (the mirror children
+        # tilted into the sea are few) skips the boxes' slab tests.
+        down = dr.if_stmt((boxes, mi.Ray3f(si.p, d_t), down), down, _missing_every_box,
+                          lambda boxes, ray, down: down, label="whitted_deep_boxes")
         escaped = mi.SurfaceInteraction3f(si)
         escaped.wi = -d_t  # the environment reads the direction as of a ray that met nothing
         radiance = env.eval(escaped, down)
@@ -493,7 +502,7 @@ class WhittedIntegrator(mi.SamplingIntegrator):
     def sample(self, scene, sampler, ray, medium=None, active=True):
         env = scene.environment()
         lights = [e for e in scene.emitters() if env is None or e is not env]
-        boats = boat_shapes(scene)
+        boats = boat_number_table(scene)
         # For _into_the_deep. (Not in a tuple with ``env``: a container read inside the loop
         # joins its state, and the environment's map with it.)
         seas = sea_shapes(scene)

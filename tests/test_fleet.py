@@ -52,18 +52,29 @@ def test_two_boats_have_distinct_ids_and_disjoint_masks(mi):
 
 
 def test_identical_boats_share_one_shapegroup_past_the_triangle_budget(mi, monkeypatch):
-    """Below ``INSTANCE_TRIANGLES`` every entry has meshes of its own (Embree traverses them
-    faster); past it, identical boats are one shapegroup instanced per entry."""
+    """Below ``INSTANCE_TRIANGLES`` every entry's parts are world-frame meshes, one per part and
+    finish (Embree traverses them faster); past it, identical boats are one shapegroup instanced
+    per entry."""
+    from oceanboat.boat.scene_boat import boat_parts, fleet_scenes
     from oceanboat.rendering import mitsuba_scene as ms
 
     entry = {"model": "sloop", "heading": 10.0}
     scene = scene_from_dict({"fleet": [{**entry, "position": [float(10 * i), 30.0]} for i in range(5)]
                              + [{"model": "seed", "position": [0.0, -30.0]}]})
     assert ms.fleet_groups(scene) == [] and ms.own_mesh_entries(scene) == list(range(6))
+    sloop_parts, seed_parts = boat_parts(fleet_scenes(scene)[0]), boat_parts(fleet_scenes(scene)[5])
+    merged = ms.merged_parts(scene)
+    assert sorted(part for _, part, _ in merged) == sorted(sloop_parts + seed_parts)
+    assert {tuple(members) for _, _, members in merged} == {(0, 1, 2, 3, 4), (5,)}
     entries = ms.fleet_dict(mi, scene)
-    assert not any(k.startswith("fleet_group") for k in entries)
-    assert {k.split("_")[0] for k in entries} == {f"boat{i}" for i in range(2, 8)}
-    assert "boat2_sails" in entries and "boat7_sail" in entries
+    assert sorted(entries) == sorted(shape_id for shape_id, _, _ in merged)
+    assert sorted(k.split("_")[0] for k in entries if k.endswith("_sails")) == ["boats2-6"]
+    assert "boats7_sail" in entries  # the seed boat's
+    sails = entries["boats2-6_sails"]
+    one = ms.boat_shapes(fleet_scenes(scene)[0])["sails"]
+    assert (sails.vertex_count(), sails.face_count()) == (5 * len(one.vertices), 5 * len(one.faces))
+    np.testing.assert_allclose(np.asarray(sails.vertex_positions_buffer()).reshape(-1, 3)[:len(one.vertices)],
+                               one.vertices, atol=1e-5)  # entry 0 first, in the world frame
 
     monkeypatch.setattr(ms, "INSTANCE_TRIANGLES", 0)
     groups = ms.fleet_groups(scene)
@@ -73,7 +84,22 @@ def test_identical_boats_share_one_shapegroup_past_the_triangle_budget(mi, monke
     assert sorted(k for k in entries if k.startswith("fleet_group")) == ["fleet_group0"]
     assert sorted(k for k in entries if "_" not in k and k.startswith("boat")) == [
         f"boat{i}" for i in range(2, 7)]
-    assert "boat7_sail" in entries
+    assert all(members == [5] for _, _, members in ms.merged_parts(scene))
+
+
+def test_fleet_parts_share_a_mesh_only_with_the_same_finish():
+    """Sloops whose hulls differ in colour get a hull mesh each, and share the other parts'."""
+    from oceanboat.rendering import mitsuba_scene as ms
+
+    entry = {"model": "sloop", "heading": 10.0}
+    scene = scene_from_dict({"fleet": [{**entry, "position": [0.0, 30.0]}, {**entry, "position": [20.0, 30.0]},
+                                       {**entry, "position": [40.0, 30.0],
+                                        "sloop": {"hull_color": [0.6, 0.05, 0.05]}}]})
+    by_part: dict = {}
+    for _, part, members in ms.merged_parts(scene):
+        by_part.setdefault(part, []).append(members)
+    assert by_part["hull"] == [[0, 1], [2]]
+    assert by_part["sails"] == [[0, 1, 2]]
 
 
 def test_own_meshes_and_instances_render_alike(mi, monkeypatch):
@@ -140,3 +166,18 @@ def test_the_regatta_scene_holds_a_fleet_of_sloops():
     scene = load_scene(Path(__file__).resolve().parents[1] / "scenes" / "regatta.toml")
     assert 4 <= 1 + len(scene.fleet) <= 6
     assert {b.model for b in (scene.boat, *scene.fleet)} == {"sloop"}
+
+
+def test_a_merged_mesh_id_names_its_boats_in_order():
+    """The id of a fleet mesh of several boats (``boats2-4.9_hull``) is how ``boat_id.Y`` and
+    Whitted's boxes per boat split it: it must give back the numbers, in order, and nothing
+    for other ids."""
+    from oceanboat.plugins.boat_ids import boat_number, merged_numbers, merged_shape_id
+
+    for numbers in ([2], [2, 3, 4, 9], [5, 3, 4], list(range(2, 40)), [7, 9, 10, 11, 30]):
+        shape_id = merged_shape_id(numbers, "sails")
+        assert shape_id.endswith("_sails") and merged_numbers(shape_id) == numbers
+    assert merged_shape_id([2, 3, 4, 9], "hull") == "boats2-4.9_hull"
+    for other in ("boat_hull", "boat7", "boat7_hull", "water", "boatsx_hull", "boats", "fleet0_hull"):
+        assert merged_numbers(other) is None
+    assert [boat_number(s) for s in ("boat_hull", "boat7", "boats2-4_hull", "water")] == [1, 7, 0, 0]

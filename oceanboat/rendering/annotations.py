@@ -33,8 +33,9 @@ import numpy as np
 
 from oceanboat.boat.mount import world_scene
 from oceanboat.boat.posed_meshes import boat_shapes
-from oceanboat.boat.scene_boat import boat_parts, fleet_scenes
-from oceanboat.rendering.mitsuba_scene import camera_frame, fleet_groups, fleet_instance_id, own_mesh_entries
+from oceanboat.boat.scene_boat import boat_parts
+from oceanboat.plugins.boat_ids import boat_number_at, boat_number_table, merged_numbers
+from oceanboat.rendering.mitsuba_scene import camera_frame, fleet_groups, fleet_instance_id
 from oceanboat.sea.mesh import EARTH_RADIUS, earth_drop, horizon_dip
 
 #: Semantic mask values (LaRS: 0 ignore, 1 obstacle, 2 water, 3 sky); the boats are obstacles.
@@ -244,7 +245,7 @@ class PixelLabels:
     semantic : (H, W) uint8
         :data:`SEMANTIC_CLASSES`.
     instance : (H, W) int32
-        The instance id of the boat the first hit is on (:func:`instance_id_of`):
+        The instance id of the boat the first hit is on (``boat_id.Y``):
         1 the ``boat`` group, 2, 3, … the ``[[fleet]]`` entries, 0 elsewhere.
     amodal : (H, W) bool
         The boats above mean sea level as if no wave or sea stood in front of them.
@@ -315,14 +316,13 @@ def pixel_centre_pass(renderer, amodal_region=None) -> PixelLabels:
     scene = renderer.mi_scene
     w, h = renderer.scene.render.width, renderer.scene.render.height
     ray = pixel_centre_rays(renderer)
-    shapes = scene.shapes()
-    boat = [mi.ShapePtr(s) for s in shapes if s.id().startswith("boat")]
-    water = [mi.ShapePtr(s) for s in shapes if s.id() == "water"]
+    water = [mi.ShapePtr(s) for s in scene.shapes() if s.id() == "water"]
+    numbers = boat_number_table(scene)
 
     pi = scene.ray_intersect_preliminary(ray, coherent=True)
     valid = pi.is_valid()
-    ids = _instance_ids(mi, scene, pi, valid)
-    first_boat = valid & _member(pi, boat)
+    ids = boat_number_at(numbers, pi, valid)
+    first_boat = valid & (ids > 0)
     first_water = valid & _member(pi, water)
     depth = dr.select(valid, pi.t, dr.inf)
     onward = _past(mi, ray, pi.t)
@@ -335,7 +335,7 @@ def pixel_centre_pass(renderer, amodal_region=None) -> PixelLabels:
     semantic[is_boat] = OBSTACLE
     # The amodal pass: look through everything but the boat, keeping boat hits above the sea's mean level.
     lanes = np.flatnonzero(np.asarray(valid).reshape(shape) & ~is_boat & _in_region(amodal_region, w, h))
-    above, layers = _look_behind(renderer, onward, lanes, boat)
+    above, layers = _look_behind(renderer, onward, lanes, numbers)
     amodal = is_boat.copy()
     amodal.reshape(-1)[lanes] |= above
     return PixelLabels(semantic=semantic, instance=np.asarray(ids, dtype=np.int32).reshape(shape),
@@ -358,10 +358,11 @@ def _in_region(amodal_region, width: int, height: int) -> np.ndarray:
     return inside
 
 
-def _look_behind(renderer, onward, lanes: np.ndarray, boat: list) -> tuple[np.ndarray, np.ndarray]:
+def _look_behind(renderer, onward, lanes: np.ndarray, numbers) -> tuple[np.ndarray, np.ndarray]:
     """The amodal pass on pixels ``lanes`` (flat indices), from the rays ``onward`` spawned past their
     first hits: (above, (L, lanes) uint8) — whether a boat is met above mean sea level behind, and per
     further surface the instance id of a boat hit above mean sea level there, else 0.
+    ``numbers``: the scene's :func:`~oceanboat.plugins.boat_ids.boat_number_table`.
 
     A symbolic loop over the surfaces (traced once, not once per surface); each ray stops at
     its first miss, and layer k's ids are scattered into row k.
@@ -385,8 +386,9 @@ def _look_behind(renderer, onward, lanes: np.ndarray, boat: list) -> tuple[np.nd
         pj = scene.ray_intersect_preliminary(r, active=active)
         hit = active & pj.is_valid()
         p = r(pj.t)
-        above = hit & _member(pj, boat) & (p.y >= _mean_sea_level(p, renderer.scene, mi))
-        dr.scatter(behind, _instance_ids(mi, scene, pj, hit), k * stride + lane, above)
+        ids = boat_number_at(numbers, pj, hit)
+        above = hit & (ids > 0) & (p.y >= _mean_sea_level(p, renderer.scene, mi))
+        dr.scatter(behind, ids, k * stride + lane, above)
         return k + 1, hit, _past(mi, r, pj.t), above_any | above
 
     state = (dr.zeros(mi.UInt32, n), dr.full(mi.Bool, True, n), ray, dr.full(mi.Bool, False, n))
@@ -421,40 +423,18 @@ def _member(si, ptrs):
     return result
 
 
-def instance_id_of(shape_id: str) -> int:
-    """The boat instance id of a Mitsuba shape id: ``boat_…`` 1, ``boat7`` (an instance) and
-    ``boat7_hull`` (a fleet entry's own mesh) 7, anything else 0."""
-    if shape_id.startswith("boat_"):
-        return 1
-    digits = shape_id.removeprefix("boat").split("_")[0]
-    return int(digits) if shape_id.startswith("boat") and digits.isdigit() else 0
-
-
-def _instance_ids(mi, scene, si, valid):
-    """Per lane, the :func:`instance_id_of` of the shape ``si`` hit (0 for a miss)."""
-    import drjit as dr
-
-    ids = mi.UInt32(0)
-    for shape in scene.shapes():
-        number = instance_id_of(shape.id())
-        if number:
-            ptr = mi.ShapePtr(shape)
-            ids = dr.select(valid & ((si.shape == ptr) | (si.instance == ptr)), number, ids)
-    return ids
 
 
 def boat_id_rows(renderer, first_row: int, rows: int) -> np.ndarray:
     """The ``boat_id.Y`` AOV of rows ``first_row`` … (rows × width, float32): one ray per pixel centre.
 
-    Unfiltered: each pixel holds the instance id (:func:`instance_id_of`) of what the
+    Unfiltered: each pixel holds the boat number (``boat_id.Y``) of what the
     ray through its centre meets first, never a mean across an edge.
     """
-
-    mi = renderer.mi
     scene = renderer.mi_scene
     w = renderer.scene.render.width
     pi = scene.ray_intersect_preliminary(pixel_centre_rays(renderer, first_row, rows), coherent=True)
-    ids = _instance_ids(mi, scene, pi, pi.is_valid())
+    ids = boat_number_at(boat_number_table(scene), pi, pi.is_valid())
     return np.asarray(ids, dtype=np.float32).reshape(rows, w)
 
 
@@ -503,7 +483,8 @@ def loaded_boat_boxes(renderer, camera: CameraModel) -> dict[int, tuple[list[flo
     """Per boat instance id (1 the ``boat`` group, i + 2 ``fleet[i]``): (:func:`amodal_box` of the
     boat above the sea, of the whole boat), from the meshes the renderer has loaded (nothing rebuilt).
 
-    A fleet boat's are its own meshes, or its shapegroup's placed by its instance's ``to_world``.
+    A fleet boat's are its runs of the fleet's merged meshes, or its shapegroup's placed by
+    its instance's ``to_world``.
     """
 
     params, scene = renderer.params, renderer.scene
@@ -513,17 +494,21 @@ def loaded_boat_boxes(renderer, camera: CameraModel) -> dict[int, tuple[list[flo
                 np.asarray(params[f"{key}.faces"], dtype=np.int64).reshape(-1, 3))
 
     boats = {1: [mesh(f"boat_{part}") for part in boat_parts(scene)]}
-    subs = fleet_scenes(scene)
-    for index in own_mesh_entries(scene):  # world-frame meshes of their own
-        number = fleet_instance_id(index)
-        boats[number] = [mesh(f"boat{number}_{part}") for part in boat_parts(subs[index])]
+    for key in params.keys():  # world-frame meshes of several boats (merged_parts): one after the other
+        numbers = merged_numbers(key.removesuffix(".vertex_positions"))
+        if numbers is None or not key.endswith(".vertex_positions"):
+            continue
+        v, f = mesh(key.removesuffix(".vertex_positions"))
+        v, f = v.reshape(len(numbers), -1, 3), f.reshape(len(numbers), -1, 3)
+        for k, number in enumerate(numbers):
+            boats.setdefault(number, []).append((v[k], f[k] - k * v.shape[1]))
     for k, (sub, members) in enumerate(fleet_groups(scene)):
         local = [mesh(f"fleet_group{k}.{part}") for part in boat_parts(sub)]
         for index in members:
             m = np.asarray(params[f"boat{fleet_instance_id(index)}.to_world"].matrix, dtype=float).reshape(4, 4)
             boats[fleet_instance_id(index)] = [(v @ m[:3, :3].T + m[:3, 3], f) for v, f in local]
     return {number: (_box(_above_sea(parts), camera), _box(np.vstack([v for v, _ in parts]), camera))
-            for number, parts in boats.items()}
+            for number, parts in sorted(boats.items())}
 
 
 def _above_sea(parts: list[tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
@@ -585,5 +570,5 @@ def _box(points: np.ndarray, camera: CameraModel) -> list[float] | None:
 
 __all__ = ["AMODAL_LAYERS", "CATEGORIES", "CameraModel", "PixelLabels", "SEMANTIC_CLASSES", "amodal_box",
            "boat_boxes", "boat_id_rows", "boat_vertices", "camera_model", "encode_mask", "horizon_line",
-           "horizon_rows", "instance_id_of", "loaded_boat_boxes", "mask_bbox", "amodal_layers",
+           "horizon_rows", "loaded_boat_boxes", "mask_bbox", "amodal_layers",
            "pixel_centre_pass", "pixel_centre_rays", "rle_counts", "rle_string", "sea_horizon_dip", "sea_is_round"]

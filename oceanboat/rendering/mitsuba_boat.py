@@ -95,17 +95,30 @@ def to_mi_mesh(mi: ModuleType, name: str, mesh, bsdf: dict, attenuation: float =
 
     ``attenuation`` > 0: the mesh encloses an absorbing medium (:func:`absorbing_medium`).
     """
+    return buffers_mi_mesh(mi, name, mesh_buffers(mesh), bsdf, attenuation)
+
+
+def merged_buffers(meshes) -> dict[str, np.ndarray]:
+    """The :func:`mesh_buffers` of trimesh ``meshes`` one after the other, as one mesh."""
+    parts = [mesh_buffers(mesh) for mesh in meshes]
+    offsets = np.cumsum([0] + [len(p["vertex_positions"]) // 3 for p in parts[:-1]])
+    buffers = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+    buffers["faces"] = np.concatenate([p["faces"] + np.uint32(o) for p, o in zip(parts, offsets, strict=True)])
+    return buffers
+
+
+def buffers_mi_mesh(mi: ModuleType, name: str, buffers: dict, bsdf: dict, attenuation: float = 0.0):
+    """A ``mi.Mesh`` named ``name`` from :func:`mesh_buffers` and a BSDF dict (``attenuation``
+    as :func:`to_mi_mesh`'s)."""
     props = mi.Properties()
     props["bsdf"] = mi.load_dict(bsdf)
     if attenuation > 0.0:
         props["interior"] = mi.load_dict(absorbing_medium(attenuation))
-    result = mi.Mesh(name, len(mesh.vertices), len(mesh.faces), props=props,
+    result = mi.Mesh(name, len(buffers["vertex_positions"]) // 3, len(buffers["faces"]) // 3, props=props,
                      has_vertex_normals=True, has_vertex_texcoords=True)
     params = mi.traverse(result)
-    buffers = mesh_buffers(mesh)
-    params["vertex_positions"] = opaque(mi.Float, buffers["vertex_positions"])
+    for key in ("vertex_positions", "vertex_normals", "vertex_texcoords"):
+        params[key] = opaque(mi.Float, buffers[key])
     params["faces"] = mi.UInt32(buffers["faces"])
-    params["vertex_normals"] = opaque(mi.Float, buffers["vertex_normals"])
-    params["vertex_texcoords"] = opaque(mi.Float, buffers["vertex_texcoords"])
     params.update()
     return result

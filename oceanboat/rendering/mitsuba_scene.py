@@ -43,12 +43,15 @@ from oceanboat.boat.scene_boat import (  # noqa: F401 (domain adapters that live
     mesh_model,
 )
 from oceanboat.boat.scene_boat import boom_angle as _boom_angle
+from oceanboat.plugins.boat_ids import MERGED_PREFIX, merged_shape_id
 from oceanboat.rendering.jit_buffers import opaque
 from oceanboat.rendering.mitsuba_boat import (  # noqa: F401 (the boats' meshes and BSDFs, re-exported)
     absorbing_medium,
     boat_attenuations,
     boat_bsdfs,
+    buffers_mi_mesh,
     has_absorbing_media,
+    merged_buffers,
     mesh_buffers,
     path_media,
     to_mi_mesh,
@@ -323,16 +326,17 @@ def to_mitsuba_dict(scene: Scene, mi: ModuleType, light: Lighting | None = None)
     return result
 
 
-# -- the fleet: each entry its own meshes, or a shapegroup per distinct boat and an instance per entry
+# -- the fleet: its entries' parts merged into a mesh per part and finish, or a shapegroup per
+# -- distinct boat and an instance per entry
 
 #: Keys of a fleet entry that move or float it but leave its shapes and BSDFs as they are.
 _POSE_KEYS = ("position", "heading", "draft", "mass", "gm", "heel_cap", "propulsion", "motor_speed")
 #: Identical fleet boats share one instanced shapegroup only when their meshes would hold more
 #: than this many triangles in all (memory: 64 imported ships of 10⁶ triangles each); below it
-#: every entry gets its own meshes in the world frame, which Embree traverses faster than
+#: every entry's parts are copied into the world frame, which Embree traverses faster than
 #: instances, whose boxes (mast to keel, boom out) overlap and hold mostly air. Measured with
 #: ``benchmarks/bench_fleet.py``'s 20 sloops (16 436 triangles each) at 1280×720×16, whitted,
-#: least of 3: own meshes 4.68 s CPU against instances 5.53 s (the one boat 3.16–3.19 s).
+#: least of 3: world-frame meshes 4.68 s CPU against instances 5.53 s (the one boat 3.16–3.19 s).
 INSTANCE_TRIANGLES = 2_000_000
 
 
@@ -348,8 +352,40 @@ def fleet_groups(scene: Scene) -> list[tuple[Scene, list[int]]]:
 
 
 def own_mesh_entries(scene: Scene) -> list[int]:
-    """The fleet entries (indices) that are their own meshes, ``boat{id}_{part}``, not instances."""
+    """The fleet entries (indices) whose parts are world-frame meshes (:func:`merged_parts`), not instances."""
     return _layout(scene)[1]
+
+
+def merged_parts(scene: Scene) -> list[tuple[str, str, list[int]]]:
+    """The world-frame meshes of the fleet's :func:`own_mesh_entries`: (shape id, the part, the
+    entries it holds, in order).
+
+    One mesh holds one part of every such entry with the same finish (BSDF and absorbing
+    medium) and the same vertex and face counts, one entry's after the other's: the 19
+    identical sloops of ``benchmarks/bench_fleet.py`` are 8 meshes, not 152. The id names the
+    boats (:func:`oceanboat.plugins.boat_ids.merged_shape_id`: ``boats2-20_hull``), which is
+    how ``boat_id.Y`` and Whitted's boxes per boat find them. Fewer, larger meshes render
+    faster (1280×720×16, whitted: 1.9–2.0 s against 2.3 s with a mesh per entry and part;
+    the one boat 1.3 s). Not a face attribute for the numbers: a mesh attribute alone made
+    the fleet's render 0.2 s slower.
+    """
+    subs = fleet_scenes(scene)
+    own = _layout(scene)[1]
+    return _merged_parts(subs, own, {index: boat_shapes(subs[index]) for index in own})
+
+
+def _merged_parts(subs: list[Scene], own: list[int], shapes: dict) -> list[tuple[str, str, list[int]]]:
+    """:func:`merged_parts` of the entries ``own`` of ``subs`` (:func:`fleet_scenes`), whose
+    :func:`boat_shapes` are ``shapes[index]``."""
+    groups: dict = {}
+    for index in own:
+        bsdfs, media = boat_bsdfs(subs[index]), path_media(subs[index])
+        for part in boat_parts(subs[index]):
+            mesh = shapes[index][part]
+            key = (part, repr(bsdfs[part]), media.get(part, 0.0), len(mesh.vertices), len(mesh.faces))
+            groups.setdefault(key, (part, []))[1].append(index)
+    return [(merged_shape_id([fleet_instance_id(i) for i in members], part), part, members)
+            for part, members in groups.values()]
 
 
 def _layout(scene: Scene) -> tuple[list[tuple], list[int]]:
@@ -389,23 +425,24 @@ def _instance_transform(mi: ModuleType, sub: Scene):
     return mi.ScalarTransform4f(mi.ScalarMatrix4f(matrix.tolist()))
 
 
-def _own_meshes(mi: ModuleType, sub: Scene, number: int) -> dict:
-    """Scene-dict entries ``boat{number}_{part}`` of one fleet boat's meshes (world frame)."""
-    shapes, bsdfs, media = boat_shapes(sub), boat_bsdfs(sub), path_media(sub)
-    return {f"boat{number}_{part}": to_mi_mesh(mi, f"boat{number}_{part}", shapes[part], bsdfs[part],
-                                               media.get(part, 0.0))
-            for part in boat_parts(sub)}
+def _merged_mesh(mi: ModuleType, shape_id: str, part: str, subs: list[Scene], shapes: dict,
+                 members: list[int]):
+    """The ``mi.Mesh`` ``shape_id`` of one :func:`merged_parts` entry (``shapes``: the entries'
+    :func:`boat_shapes`, by index)."""
+    first = subs[members[0]]
+    return buffers_mi_mesh(mi, shape_id, merged_buffers([shapes[i][part] for i in members]),
+                           boat_bsdfs(first)[part], path_media(first).get(part, 0.0))
 
 
 def fleet_dict(mi: ModuleType, scene: Scene) -> dict:
-    """Scene-dict entries of the fleet: ``boat{id}_{part}`` meshes (:func:`own_mesh_entries`),
+    """Scene-dict entries of the fleet: ``boats{k}_{part}`` world-frame meshes (:func:`merged_parts`),
     ``fleet_group{k}`` shapegroups and their ``boat{id}`` instances (:func:`fleet_groups`)."""
 
     subs = fleet_scenes(scene)
     groups, own = _layout(scene)
-    result: dict = {}
-    for index in own:
-        result.update(_own_meshes(mi, subs[index], fleet_instance_id(index)))
+    shapes = {index: boat_shapes(subs[index]) for index in own}
+    result: dict = {shape_id: _merged_mesh(mi, shape_id, part, subs, shapes, members)
+                    for shape_id, part, members in _merged_parts(subs, own, shapes)}
     for k, (_, sub, members) in enumerate(groups):
         shapes, bsdfs, media = boat_frame_shapes(sub), boat_bsdfs(sub), path_media(sub)
         result[f"fleet_group{k}"] = {"type": "shapegroup", **{
@@ -436,20 +473,21 @@ def settle_fleet(params, scene: Scene) -> None:
 
 
 def _update_fleet(params, old: Scene, new: Scene, mi: ModuleType) -> None:
-    """Move the fleet to ``new``'s poses: its own meshes rewritten, its instances moved (its
-    shapegroups must stay as they are)."""
+    """Move the fleet to ``new``'s poses: its world-frame meshes rewritten (and their finishes'
+    values), its instances moved (its shapegroups must stay as they are)."""
 
-    (before, own), (after, own_new) = _layout(old), _layout(new)
-    if own != own_new:
-        raise NotInPlace("fleet", ("fleet",))
+    (before, _), (after, own_new) = _layout(old), _layout(new)
     subs, subs_new = fleet_scenes(old), fleet_scenes(new)
-    for index in own:
-        number = fleet_instance_id(index)
-        if boat_parts(subs[index]) != boat_parts(subs_new[index]):
-            raise NotInPlace("fleet", ("fleet",))
-        _update_meshes(params, f"boat{number}_", boat_shapes(subs_new[index]), boat_parts(subs_new[index]), mi)
-        _update_boat_bsdfs(params, boat_bsdfs(subs[index]), boat_bsdfs(subs_new[index]),
-                           prefix=f"boat{number}_")
+    shapes = {index: boat_shapes(subs_new[index]) for index in own_new}
+    merged_new = _merged_parts(subs_new, own_new, shapes)
+    loaded = {key.removesuffix(".vertex_positions") for key in params.keys()
+              if key.startswith(MERGED_PREFIX) and key.endswith(".vertex_positions")}
+    if loaded != {shape_id for shape_id, _, _ in merged_new}:
+        raise NotInPlace("fleet", ("fleet",))  # the entries' parts or the sharing of finishes changed
+    for shape_id, part, members in merged_new:
+        _update_mesh(params, shape_id, merged_buffers([shapes[i][part] for i in members]), mi)
+        _update_boat_bsdfs(params, {part: boat_bsdfs(subs[members[0]])[part]},
+                           {part: boat_bsdfs(subs_new[members[0]])[part]}, prefix=shape_id.removesuffix(part))
     if [members for *_, members in before] != [members for *_, members in after]:
         raise NotInPlace("fleet", ("fleet",))
     # The same entries share each shapegroup: a group whose boat changed (its boom angle
@@ -566,19 +604,21 @@ def _flat(value, prefix: str = "") -> dict:
 
 
 def _update_meshes(params, prefix: str, shapes: dict, parts, mi: ModuleType) -> None:
-    """Write a fleet boat's meshes in place (``prefix``: ``fleet_group{k}.``, a shapegroup's, in the
-    boat frame, or ``boat{id}_``, an entry's own, in the world frame): the same vertex and face
-    counts only."""
+    """Write a fleet shapegroup's meshes (``prefix``: ``fleet_group{k}.``, in the boat frame) in place."""
+    for part in parts:
+        _update_mesh(params, f"{prefix}{part}", mesh_buffers(shapes[part]), mi)
+
+
+def _update_mesh(params, key: str, buffers: dict, mi: ModuleType) -> None:
+    """Write the vertices and normals of the loaded mesh ``key`` in place: the same vertex and
+    face counts only."""
     import drjit as dr  # only once Mitsuba is loaded: drjit needs the LLVM path that runtime.load_mitsuba sets
 
-    for part in parts:
-        buffers = mesh_buffers(shapes[part])
-        for name in ("vertex_positions", "vertex_normals"):
-            key = f"{prefix}{part}.{name}"
-            if key not in params or dr.width(params[key]) != len(buffers[name]) or \
-                    dr.width(params[f"{prefix}{part}.faces"]) != len(buffers["faces"]):
-                raise NotInPlace("fleet", ("fleet",))
-            params[key] = opaque(mi.Float, buffers[name])
+    for name in ("vertex_positions", "vertex_normals"):
+        if f"{key}.{name}" not in params or dr.width(params[f"{key}.{name}"]) != len(buffers[name]) or \
+                dr.width(params[f"{key}.faces"]) != len(buffers["faces"]):
+            raise NotInPlace("fleet", ("fleet",))
+        params[f"{key}.{name}"] = opaque(mi.Float, buffers[name])
 
 
 def _update_boat_bsdfs(params, old: dict, new: dict, prefix: str = "boat_") -> None:
