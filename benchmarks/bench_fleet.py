@@ -2,8 +2,8 @@
 
 The one-boat scene is the default scene's sloop on the spectral sea, seen from
 :data:`CAMERA`; the fleet scene adds 19 ``[[fleet]]`` entries of the same sloop on
-the same heading (identical: meshes of their own each, or one instanced Mitsuba shapegroup
-past ``mitsuba_scene.INSTANCE_TRIANGLES``, which 19 sloops do not reach), on a grid
+the same heading (identical: their parts merged into one world-frame mesh per part, or one
+instanced Mitsuba shapegroup past ``mitsuba_scene.INSTANCE_TRIANGLES``, which 19 sloops do not reach), on a grid
 ahead of the camera at 40–150 m. Each scene is built (``Renderer``: the sea, the
 meshes, ``mi.load_dict``) and rendered once to compile its kernels, then rendered
 ``--repeat`` times; the best render time counts. Reported: build and render

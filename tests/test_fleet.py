@@ -1,8 +1,8 @@
 """Several boats (SPEC §17): ``[[fleet]]`` entries, each a boat of its own with an instance id.
 
 Boat 1 is the ``boat`` group, fleet entry i has id i + 2 in ``boat_id.Y`` (unfiltered);
-each entry has meshes of its own, or identical boats share one Mitsuba shapegroup past a
-triangle budget; each sails on in animations.
+the entries' parts are world-frame meshes, one per part and finish, or identical boats share
+one Mitsuba shapegroup past a triangle budget; each sails on in animations.
 """
 
 from __future__ import annotations
@@ -103,7 +103,7 @@ def test_fleet_parts_share_a_mesh_only_with_the_same_finish():
 
 
 def test_own_meshes_and_instances_render_alike(mi, monkeypatch):
-    """The same fleet of identical sloops, as meshes of its own and as instances: the same ids
+    """The same fleet of identical sloops, as merged world-frame meshes and as instances: the same ids
     and the same picture (up to the rounding of the transforms)."""
     from oceanboat.rendering import mitsuba_scene as ms
     from oceanboat.rendering.renderer import Renderer
