@@ -89,15 +89,28 @@ def primary_aovs(si, nf, first, boat_numbers, depth, n, boat, slope, foam):
             dr.select(first, dr.dispatch(bsdf, _foam, si, first), foam))
 
 
-def boat_boxes(scene):
-    """One world bounding box per boat (its parts' union: ``boat_hull``, ``boat_sails`` → boat 1;
-    a fleet's merged meshes split into their boats' runs of vertices).
+#: How far [m] a child going down into the sea may travel sideways, above the lowest boat
+#: bottom, and still be culled by :func:`boat_boxes`' grid (farther: tested against every box).
+GRID_REACH = 4.0
+#: The grid's cell [m] (larger when the boats spread over more than :data:`GRID_CELLS` cells).
+GRID_CELL = 2.0
+GRID_CELLS = 1 << 22
 
-    Opaque: the render kernel takes the corners as inputs, so a boat that moves between
-    frames does not change the kernel (as literals they did: a recompile per frame).
-    None when a boat is an instance (a fleet's): Mitsuba 3.9 keeps an instance's box of
-    the transform it was loaded with after its ``to_world`` is updated in place (measured
-    on a dataset's fleet boat, 1.7 m off), so it cannot bound the boat.
+
+def boat_boxes(scene):
+    """(one world bounding box per boat, a grid that culls them), or None.
+
+    The boxes: each boat's parts' union (``boat_hull``, ``boat_sails`` → boat 1; a fleet's
+    merged meshes split into their boats' runs of vertices). Opaque: the render kernel takes
+    the corners as inputs, so a boat that moves between frames does not change the kernel
+    (as literals they did: a recompile per frame). None when a boat is an instance (a
+    fleet's): Mitsuba 3.9 keeps an instance's box of the transform it was loaded with after
+    its ``to_world`` is updated in place (measured on a dataset's fleet boat, 1.7 m off), so
+    it cannot bound the boat.
+
+    The grid (:func:`near_a_box`): the cells of the sea plane (x, z) within
+    :data:`GRID_REACH` of a box's footprint, so that a child that goes down far from every
+    boat skips the slab tests.
     """
     low: dict = {}
     high: dict = {}
@@ -120,12 +133,53 @@ def boat_boxes(scene):
         vertices = np.asarray(shape.vertex_positions_buffer(), dtype=np.float32).reshape(len(numbers), per_boat, 3)
         for number, lo, hi in zip(numbers, vertices.min(axis=1), vertices.max(axis=1), strict=True):
             expand(number, lo, hi)
-    result = []
+    boxes = []
     for number in low:
         lo, hi = (mi.Point3f(*(float(c) for c in corner)) for corner in (low[number], high[number]))
         dr.make_opaque(lo, hi)
-        result.append(mi.BoundingBox3f(lo, hi))
+        boxes.append(mi.BoundingBox3f(lo, hi))
+    return boxes, box_grid(np.array(list(low.values())).reshape(-1, 3), np.array(list(high.values())).reshape(-1, 3))
+
+
+def box_grid(low: np.ndarray, high: np.ndarray) -> tuple:
+    """(cells, x0, z0, 1/cell, columns, rows, lowest bottom) of :func:`boat_boxes`' grid, opaque:
+    cell (i, k) (x from x0 + i·cell, z from z0 + k·cell) is 1 where a box's footprint widened
+    by :data:`GRID_REACH` reaches into it. No boats: one empty cell."""
+    empty = len(low) == 0
+    if empty:
+        low = high = np.zeros((1, 3))
+    lo, hi = low[:, [0, 2]] - GRID_REACH, high[:, [0, 2]] + GRID_REACH
+    origin, extent = lo.min(axis=0), hi.max(axis=0) - lo.min(axis=0)
+    cell = max(GRID_CELL, float(np.sqrt(extent[0] * extent[1] / GRID_CELLS)))
+    columns, rows = (int(n) for n in np.ceil(extent / cell).astype(int) + 1)
+    cells = np.zeros((rows, columns), dtype=np.uint32)
+    first, last = np.floor((lo - origin) / cell).astype(int), np.floor((hi - origin) / cell).astype(int)
+    for (i0, k0), (i1, k1) in zip(first, last, strict=True):
+        cells[k0:k1 + 1, i0:i1 + 1] = 0 if empty else 1
+    result = (mi.UInt32(cells.ravel()), mi.Float(float(origin[0])), mi.Float(float(origin[1])),
+              mi.Float(1.0 / cell), mi.Float(float(columns)), mi.Float(float(rows)),
+              mi.Float(float(low[:, 1].min())))
+    dr.make_opaque(*result)
     return result
 
 
-__all__ = ["boat_boxes", "fetch_attributes", "fetch_kt", "primary_aovs", "sea_shapes"]
+def near_a_box(grid, p, d, down):
+    """The lanes of ``down`` (children at ``p`` going down along ``d``) that may meet a box of
+    :func:`boat_boxes` and need its slab tests; the others meet none.
+
+    Conservative: a lane is left out only when, while above the lowest box's bottom, the
+    ray's way across the sea plane is at most :data:`GRID_REACH` long and starts in a cell
+    of ``grid`` that no box's footprint, widened by that much, reaches into. Below that
+    bottom there is no box; above it the ray stays within the reach of its start.
+    """
+    cells, x0, z0, inverse, columns, rows, bottom = grid
+    reach = (p.y - bottom) * dr.sqrt(dr.square(d.x) + dr.square(d.z)) / dr.maximum(-d.y, 1e-6)
+    fx, fz = (p.x - x0) * inverse, (p.z - z0) * inverse
+    inside = (fx >= 0.0) & (fz >= 0.0) & (fx < columns) & (fz < rows)
+    look = down & (reach <= GRID_REACH) & inside
+    index = mi.UInt32(dr.select(look, fz, 0.0)) * mi.UInt32(columns) + mi.UInt32(dr.select(look, fx, 0.0))
+    flagged = dr.gather(mi.UInt32, cells, index, look) != 0
+    return down & ((reach > GRID_REACH) | flagged)
+
+
+__all__ = ["boat_boxes", "box_grid", "fetch_attributes", "fetch_kt", "near_a_box", "primary_aovs", "sea_shapes"]

@@ -54,6 +54,12 @@ Whitted ray tracer (:monosp:`whitted`)
      whose line misses every boat's bounding box, instead of tracing it: it
      could only escape (a quarter of the rays on the spectral sea). False
      traces every child, for tests. (Default: true)
+ * - box_grid
+   - |bool|
+   - With ``deep_water``: test only the children near a boat (a grid of the sea
+     plane around the boxes, :func:`~.scene_reads.near_a_box`) against the
+     boats' boxes; the others miss them all. The same picture; false tests
+     every such child, for tests. (Default: true)
  * - shadow_threshold
    - |float|
    - Russian roulette on shadow rays: a light sample whose unshadowed
@@ -150,7 +156,7 @@ import mitsuba as mi
 
 from .airlight import horizon_radiance
 from .boat_ids import boat_number_table
-from .scene_reads import boat_boxes, fetch_attributes, fetch_kt, primary_aovs, sea_shapes
+from .scene_reads import boat_boxes, fetch_attributes, fetch_kt, near_a_box, primary_aovs, sea_shapes
 
 
 def _missing_every_box(boxes, ray, down):
@@ -195,6 +201,7 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         self.aovs = bool(props.get("aovs", False))
         self.count_rays = bool(props.get("count_rays", False))
         self.deep_water = bool(props.get("deep_water", True))
+        self.box_grid = bool(props.get("box_grid", True))
         self.hide_emitters = bool(props.get("hide_emitters", False))
         # Koschmieder extinction 3.912 / V [m⁻¹] of the air; 0: no aerial perspective.
         self.extinction = float(props.get("extinction", 0.0))
@@ -319,7 +326,8 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         (or a mirror child tilted into it) whose line misses every boat's bounding box
         would only escape, so its radiance is read from the environment here instead of
         traced (a quarter of the rays on the spectral sea). ``seas``: the sea shapes;
-        ``boxes``: the boats' bounding boxes (None: unknown, every child is traced).
+        ``boxes``: the boats' bounding boxes and their grid (:func:`~.scene_reads.boat_boxes`;
+        None: unknown, every child is traced).
         Returns (that radiance, 0 elsewhere; the children still to trace).
         """
         if env is None or not seas or boxes is None or not self.deep_water:
@@ -328,9 +336,11 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         for sea in seas:
             at_sea |= si.shape == sea
         down = live_t & at_sea & (d_t.y < 0.0)
-        # In a symbolic conditional: a SIMD packet with no such child (the mirror children
-        # tilted into the sea are few) skips the boxes' slab tests.
-        down = dr.if_stmt((boxes, mi.Ray3f(si.p, d_t), down), down, _missing_every_box,
+        boxes, grid = boxes
+        # Only the children near a boat (the grid's cells around each box) need the slab tests,
+        # in a symbolic conditional: a SIMD packet with none skips them.
+        near = near_a_box(grid, si.p, d_t, down) if self.box_grid else down
+        down = dr.if_stmt((boxes, mi.Ray3f(si.p, d_t), down), near, _missing_every_box,
                           lambda boxes, ray, down: down, label="whitted_deep_boxes")
         escaped = mi.SurfaceInteraction3f(si)
         escaped.wi = -d_t  # the environment reads the direction as of a ray that met nothing
