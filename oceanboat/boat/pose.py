@@ -72,7 +72,7 @@ from oceanboat.boat.scene_boat import boom_angle as _boom_angle
 from oceanboat.boat.sloop import hull_only
 from oceanboat.boat.wind import NO_GO_DEG, generic_polar, load_polar, true_wind_angle
 from oceanboat.scene.frame import compass_to_world
-from oceanboat.scene.model import Scene
+from oceanboat.scene.model import MAX_FLEET, Scene
 from oceanboat.sea.mesh import earth_drop
 from oceanboat.sea.spectrum import wind_at_height
 from oceanboat.sea.surface import ocean_for
@@ -496,8 +496,10 @@ def boat_pose(scene, t: float | None = None) -> BoatPose:
     return pose
 
 
-#: Poses :func:`boat_pose` keeps (an image's boats, a few times each).
-POSES_CACHED = 16
+#: Poses :func:`boat_pose` keeps: an image's boats (up to 1 + ``MAX_FLEET``), each asked for by
+#: its mesh, its wake and the dry cockpit wells (with 16, a 20-boat fleet's 60 asks all missed:
+#: 0.26 s of its build).
+POSES_CACHED = 4 * (1 + MAX_FLEET)
 _POSES: dict = {}
 
 

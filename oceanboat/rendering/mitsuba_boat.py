@@ -98,9 +98,8 @@ def to_mi_mesh(mi: ModuleType, name: str, mesh, bsdf: dict, attenuation: float =
     return buffers_mi_mesh(mi, name, mesh_buffers(mesh), bsdf, attenuation)
 
 
-def merged_buffers(meshes) -> dict[str, np.ndarray]:
-    """The :func:`mesh_buffers` of trimesh ``meshes`` one after the other, as one mesh."""
-    parts = [mesh_buffers(mesh) for mesh in meshes]
+def merged_buffers(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """:func:`mesh_buffers` of several meshes (``parts``) one after the other, as one mesh."""
     offsets = np.cumsum([0] + [len(p["vertex_positions"]) // 3 for p in parts[:-1]])
     buffers = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
     buffers["faces"] = np.concatenate([p["faces"] + np.uint32(o) for p, o in zip(parts, offsets, strict=True)])

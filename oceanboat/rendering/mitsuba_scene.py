@@ -371,18 +371,18 @@ def merged_parts(scene: Scene) -> list[tuple[str, str, list[int]]]:
     """
     subs = fleet_scenes(scene)
     own = _layout(scene)[1]
-    return _merged_parts(subs, own, {index: boat_shapes(subs[index]) for index in own})
+    return _merged_parts(subs, own, {index: _frame_buffers(subs[index]) for index in own})
 
 
-def _merged_parts(subs: list[Scene], own: list[int], shapes: dict) -> list[tuple[str, str, list[int]]]:
+def _merged_parts(subs: list[Scene], own: list[int], buffers: dict) -> list[tuple[str, str, list[int]]]:
     """:func:`merged_parts` of the entries ``own`` of ``subs`` (:func:`fleet_scenes`), whose
-    :func:`boat_shapes` are ``shapes[index]``."""
+    parts' buffers (:func:`_frame_buffers` or placed) are ``buffers[index]``."""
     groups: dict = {}
     for index in own:
         bsdfs, media = boat_bsdfs(subs[index]), path_media(subs[index])
         for part in boat_parts(subs[index]):
-            mesh = shapes[index][part]
-            key = (part, repr(bsdfs[part]), media.get(part, 0.0), len(mesh.vertices), len(mesh.faces))
+            mesh = buffers[index][part]
+            key = (part, repr(bsdfs[part]), media.get(part, 0.0), len(mesh["vertex_positions"]), len(mesh["faces"]))
             groups.setdefault(key, (part, []))[1].append(index)
     return [(merged_shape_id([fleet_instance_id(i) for i in members], part), part, members)
             for part, members in groups.values()]
@@ -397,18 +397,54 @@ def _layout(scene: Scene) -> tuple[list[tuple], list[int]]:
 
 
 def _instanced_keys(scene: Scene) -> list[tuple]:
-    def triangles(sub):
-        return sum(len(mesh.faces) for mesh in boat_frame_shapes(sub).values())
-
     return [group for group in _fleet_keys(scene)
-            if len(group[2]) > 1 and len(group[2]) * triangles(group[1]) > INSTANCE_TRIANGLES]
+            if len(group[2]) > 1 and len(group[2]) * _triangles(*group[:2]) > INSTANCE_TRIANGLES]
+
+
+#: The boat-frame mesh buffers of the fleet's distinct boats (:func:`_frame_buffers`), the last 64 kept.
+_FRAME_BUFFERS: dict = {}
+
+
+def _boat_key(sub: Scene) -> tuple:
+    """What a fleet boat's meshes in the boat frame depend on: its boat group but the pose keys, its boom angle."""
+    neutral = dataclasses.replace(sub.boat, **{k: getattr(Scene().boat, k) for k in _POSE_KEYS})
+    return neutral, round(_boom_angle(sub), 9)
+
+
+def _frame_buffers(sub: Scene, key: tuple | None = None) -> dict[str, dict[str, np.ndarray]]:
+    """The :func:`mesh_buffers` of the fleet boat ``sub``'s render shapes in the boat frame
+    (:func:`boat_frame_shapes`), per part: built once per distinct boat (``key``, default its
+    :func:`_boat_key`), not once per entry and frame (a sloop's, ~20 ms)."""
+    key = _boat_key(sub) if key is None else key
+    if key not in _FRAME_BUFFERS:
+        _FRAME_BUFFERS[key] = {part: mesh_buffers(mesh) for part, mesh in boat_frame_shapes(sub).items()}
+        while len(_FRAME_BUFFERS) > 64:
+            _FRAME_BUFFERS.pop(next(iter(_FRAME_BUFFERS)))
+    return _FRAME_BUFFERS[key]
+
+
+def _placed_buffers(sub: Scene) -> dict[str, dict[str, np.ndarray]]:
+    """:func:`_frame_buffers` of ``sub`` placed in the world frame (:func:`boat_placement`: its
+    heading, draft, heave, heel and pitch), as its instance's ``to_world`` would place them."""
+    rot, shift = boat_placement(sub)
+    result = {}
+    for part, buffers in _frame_buffers(sub).items():
+        v = buffers["vertex_positions"].reshape(-1, 3).astype(np.float64) @ rot.T + shift
+        n = buffers["vertex_normals"].reshape(-1, 3).astype(np.float64) @ rot.T
+        result[part] = {**buffers, "vertex_positions": v.astype(np.float32).ravel(),
+                        "vertex_normals": n.astype(np.float32).ravel()}
+    return result
+
+
+def _triangles(key: tuple, sub: Scene) -> int:
+    """The triangles of the boat ``sub`` whose :func:`_boat_key` is ``key``."""
+    return sum(len(buffers["faces"]) // 3 for buffers in _frame_buffers(sub, key).values())
 
 
 def _fleet_keys(scene: Scene) -> list[tuple]:
     groups: dict = {}
     for index, sub in enumerate(fleet_scenes(scene)):
-        neutral = dataclasses.replace(sub.boat, **{k: getattr(Scene().boat, k) for k in _POSE_KEYS})
-        key = (neutral, round(_boom_angle(sub), 9))
+        key = _boat_key(sub)
         groups.setdefault(key, (key, sub, []))[2].append(index)
     return list(groups.values())
 
@@ -425,12 +461,12 @@ def _instance_transform(mi: ModuleType, sub: Scene):
     return mi.ScalarTransform4f(mi.ScalarMatrix4f(matrix.tolist()))
 
 
-def _merged_mesh(mi: ModuleType, shape_id: str, part: str, subs: list[Scene], shapes: dict,
+def _merged_mesh(mi: ModuleType, shape_id: str, part: str, subs: list[Scene], placed: dict,
                  members: list[int]):
-    """The ``mi.Mesh`` ``shape_id`` of one :func:`merged_parts` entry (``shapes``: the entries'
-    :func:`boat_shapes`, by index)."""
+    """The ``mi.Mesh`` ``shape_id`` of one :func:`merged_parts` entry (``placed``: the entries'
+    :func:`_placed_buffers`, by index)."""
     first = subs[members[0]]
-    return buffers_mi_mesh(mi, shape_id, merged_buffers([shapes[i][part] for i in members]),
+    return buffers_mi_mesh(mi, shape_id, merged_buffers([placed[i][part] for i in members]),
                            boat_bsdfs(first)[part], path_media(first).get(part, 0.0))
 
 
@@ -440,9 +476,9 @@ def fleet_dict(mi: ModuleType, scene: Scene) -> dict:
 
     subs = fleet_scenes(scene)
     groups, own = _layout(scene)
-    shapes = {index: boat_shapes(subs[index]) for index in own}
-    result: dict = {shape_id: _merged_mesh(mi, shape_id, part, subs, shapes, members)
-                    for shape_id, part, members in _merged_parts(subs, own, shapes)}
+    placed = {index: _placed_buffers(subs[index]) for index in own}
+    result: dict = {shape_id: _merged_mesh(mi, shape_id, part, subs, placed, members)
+                    for shape_id, part, members in _merged_parts(subs, own, placed)}
     for k, (_, sub, members) in enumerate(groups):
         shapes, bsdfs, media = boat_frame_shapes(sub), boat_bsdfs(sub), path_media(sub)
         result[f"fleet_group{k}"] = {"type": "shapegroup", **{
@@ -478,14 +514,14 @@ def _update_fleet(params, old: Scene, new: Scene, mi: ModuleType) -> None:
 
     (before, _), (after, own_new) = _layout(old), _layout(new)
     subs, subs_new = fleet_scenes(old), fleet_scenes(new)
-    shapes = {index: boat_shapes(subs_new[index]) for index in own_new}
-    merged_new = _merged_parts(subs_new, own_new, shapes)
+    placed = {index: _placed_buffers(subs_new[index]) for index in own_new}
+    merged_new = _merged_parts(subs_new, own_new, placed)
     loaded = {key.removesuffix(".vertex_positions") for key in params.keys()
               if key.startswith(MERGED_PREFIX) and key.endswith(".vertex_positions")}
     if loaded != {shape_id for shape_id, _, _ in merged_new}:
         raise NotInPlace("fleet", ("fleet",))  # the entries' parts or the sharing of finishes changed
     for shape_id, part, members in merged_new:
-        _update_mesh(params, shape_id, merged_buffers([shapes[i][part] for i in members]), mi)
+        _update_mesh(params, shape_id, merged_buffers([placed[i][part] for i in members]), mi)
         _update_boat_bsdfs(params, {part: boat_bsdfs(subs[members[0]])[part]},
                            {part: boat_bsdfs(subs_new[members[0]])[part]}, prefix=shape_id.removesuffix(part))
     if [members for *_, members in before] != [members for *_, members in after]:
