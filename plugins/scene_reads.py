@@ -130,6 +130,8 @@ def boat_boxes(scene):
             expand(boat_number(shape.id()), np.array(box.min), np.array(box.max))
             continue
         numbers, per_boat, _ = runs
+        if per_boat == 0:
+            continue
         vertices = np.asarray(shape.vertex_positions_buffer(), dtype=np.float32).reshape(len(numbers), per_boat, 3)
         for number, lo, hi in zip(numbers, vertices.min(axis=1), vertices.max(axis=1), strict=True):
             expand(number, lo, hi)
