@@ -146,7 +146,8 @@ def boat_boxes(scene):
 def box_grid(low: np.ndarray, high: np.ndarray) -> tuple:
     """(cells, x0, z0, 1/cell, columns, rows, lowest bottom) of :func:`boat_boxes`' grid, opaque:
     cell (i, k) (x from x0 + i·cell, z from z0 + k·cell) is 1 where a box's footprint widened
-    by :data:`GRID_REACH` reaches into it. No boats: one empty cell."""
+    by :data:`GRID_REACH` reaches into it, and in the cells around those (a margin for the
+    float32 lookup of a point on a cell's edge). No boats: every cell 0."""
     empty = len(low) == 0
     if empty:
         low = high = np.zeros((1, 3))
@@ -157,7 +158,7 @@ def box_grid(low: np.ndarray, high: np.ndarray) -> tuple:
     cells = np.zeros((rows, columns), dtype=np.uint32)
     first, last = np.floor((lo - origin) / cell).astype(int), np.floor((hi - origin) / cell).astype(int)
     for (i0, k0), (i1, k1) in zip(first, last, strict=True):
-        cells[k0:k1 + 1, i0:i1 + 1] = 0 if empty else 1
+        cells[max(k0 - 1, 0):k1 + 2, max(i0 - 1, 0):i1 + 2] = 0 if empty else 1
     result = (mi.UInt32(cells.ravel()), mi.Float(float(origin[0])), mi.Float(float(origin[1])),
               mi.Float(1.0 / cell), mi.Float(float(columns)), mi.Float(float(rows)),
               mi.Float(float(low[:, 1].min())))
@@ -175,13 +176,14 @@ def near_a_box(grid, p, d, down):
     bottom there is no box; above it the ray stays within the reach of its start.
     """
     cells, x0, z0, inverse, columns, rows, bottom = grid
-    reach = (p.y - bottom) * dr.sqrt(dr.square(d.x) + dr.square(d.z)) / dr.maximum(-d.y, 1e-6)
+    # reach = (p.y − bottom)·|d_xz| / −d.y, compared without the division (d.y < 0 on ``down``)
+    far = (p.y - bottom) * dr.sqrt(dr.square(d.x) + dr.square(d.z)) > GRID_REACH * -d.y
     fx, fz = (p.x - x0) * inverse, (p.z - z0) * inverse
     inside = (fx >= 0.0) & (fz >= 0.0) & (fx < columns) & (fz < rows)
-    look = down & (reach <= GRID_REACH) & inside
+    look = down & ~far & inside
     index = mi.UInt32(dr.select(look, fz, 0.0)) * mi.UInt32(columns) + mi.UInt32(dr.select(look, fx, 0.0))
     flagged = dr.gather(mi.UInt32, cells, index, look) != 0
-    return down & ((reach > GRID_REACH) | flagged)
+    return down & (far | flagged)
 
 
 __all__ = ["boat_boxes", "box_grid", "fetch_attributes", "fetch_kt", "near_a_box", "primary_aovs", "sea_shapes"]

@@ -181,3 +181,50 @@ def test_a_merged_mesh_id_names_its_boats_in_order():
     for other in ("boat_hull", "boat7", "boat7_hull", "water", "boatsx_hull", "boats", "fleet0_hull"):
         assert merged_numbers(other) is None
     assert [boat_number(s) for s in ("boat_hull", "boat7", "boats2-4_hull", "water")] == [1, 7, 0, 0]
+
+
+def test_a_fleet_colour_change_regroups_the_meshes_and_renders_as_a_new_renderer(mi):
+    """Two identical sloops share their meshes; a colour of one that makes its hull its own
+    (and back) is still an update (the scene is loaded again), and renders as a fresh Renderer."""
+    from oceanboat.rendering import mitsuba_scene as ms
+    from oceanboat.rendering.renderer import Renderer
+
+    twin = {**TWO["fleet"][0], "sloop": {}}
+    scene = scene_from_dict({**TWO, "fleet": [twin, {**twin, "position": [25.0, 16.0]}]})
+    hulls = [members for _, part, members in ms.merged_parts(scene) if part == "hull"]
+    assert hulls == [[0, 1]]
+    red = scene.replace("fleet[1].sloop.hull_color", [0.6, 0.05, 0.05])
+    assert [members for _, part, members in ms.merged_parts(red) if part == "hull"] == [[0], [1]]
+    renderer = Renderer(scene)
+    for target in (red, scene):
+        renderer.update(target)
+        fresh = Renderer(target).render()
+        result = renderer.render()
+        np.testing.assert_array_equal(result.layers["boat_id.Y"], fresh.layers["boat_id.Y"])
+        np.testing.assert_allclose(np.asarray(result.image), np.asarray(fresh.image), rtol=0, atol=1e-6)
+    assert "boats2-3_hull.vertex_positions" in renderer.params.keys()
+
+
+def test_boats_that_differ_only_in_a_decoded_texture_do_not_share_a_mesh(tmp_path):
+    """A texture decoded into memory (a BMP Mitsuba cannot read) is an ``mi.Bitmap`` whose text
+    names only its size: two different ones must not make one finish."""
+    from PIL import Image
+
+    from oceanboat.boat import materials
+    from oceanboat.rendering import mitsuba_scene as ms
+    from oceanboat.rendering.runtime import load_mitsuba
+
+    load_mitsuba()
+    paths = []
+    for k, red in enumerate((200, 30)):
+        rgba = np.zeros((8, 8, 4), np.uint8)
+        rgba[..., 0], rgba[..., 3] = red, 255
+        paths.append(tmp_path / f"hull{k}.bmp")
+        Image.fromarray(rgba, "RGBA").save(paths[-1], format="BMP")
+        assert not materials.bmp_is_plain(paths[-1])  # decoded with Pillow into an mi.Bitmap
+    seed = {"model": "seed", "heading": 10.0}
+    scene = scene_from_dict({"fleet": [{**seed, "position": [0.0, 30.0], "hull_texture": str(paths[0])},
+                                       {**seed, "position": [20.0, 30.0], "hull_texture": str(paths[1])},
+                                       {**seed, "position": [40.0, 30.0], "hull_texture": str(paths[1])}]})
+    hulls = [members for _, part, members in ms.merged_parts(scene) if part == "hull"]
+    assert hulls == [[0], [1, 2]]  # the same file still shares

@@ -346,7 +346,7 @@ def fleet_groups(scene: Scene) -> list[tuple[Scene, list[int]]]:
     Entries share when their model, sizes, colours and materials and their boom angle
     agree (:data:`_POSE_KEYS` aside) and their meshes together pass
     :data:`INSTANCE_TRIANGLES`: 64 identical big ships are one mesh set, instanced 64
-    times. The other entries (:func:`own_mesh_entries`) have meshes of their own.
+    times. The other entries (:func:`own_mesh_entries`) are world-frame meshes (:func:`merged_parts`).
     """
     return [(sub, members) for _, sub, members in _instanced_keys(scene)]
 
@@ -382,15 +382,28 @@ def _merged_parts(subs: list[Scene], own: list[int], buffers: dict) -> list[tupl
         bsdfs, media = boat_bsdfs(subs[index]), path_media(subs[index])
         for part in boat_parts(subs[index]):
             mesh = buffers[index][part]
-            key = (part, repr(bsdfs[part]), media.get(part, 0.0), len(mesh["vertex_positions"]), len(mesh["faces"]))
+            key = (part, _finish_key(bsdfs[part], subs[index]), media.get(part, 0.0),
+                   len(mesh["vertex_positions"]), len(mesh["faces"]))
             groups.setdefault(key, (part, []))[1].append(index)
     return [(merged_shape_id([fleet_instance_id(i) for i in members], part), part, members)
             for part, members in groups.values()]
 
 
+def _finish_key(bsdf: dict, sub: Scene):
+    """What makes two entries' BSDF dicts of a part one finish: the dict's text, or, where it
+    holds pixels in memory (an ``mi.Bitmap``, whose text names only its size), the entry's boat
+    group but its pose (:func:`_boat_key`: the same colours, textures and model files)."""
+    def has_pixels(value) -> bool:
+        if isinstance(value, dict):
+            return any(has_pixels(v) for v in value.values())
+        return isinstance(value, np.ndarray) or type(value).__name__ == "Bitmap"
+
+    return ("pixels", _boat_key(sub)[0]) if has_pixels(bsdf) else repr(bsdf)
+
+
 def _layout(scene: Scene) -> tuple[list[tuple], list[int]]:
-    """(the instanced groups, as :func:`_instanced_keys`; the entries with meshes of their own),
-    worked out once (each costs the groups' meshes and boom angles: ~13 ms for 20 sloops)."""
+    """(the instanced groups, as :func:`_instanced_keys`; the entries in world-frame meshes), in one
+    pass (its callers take it once per scene: each pass costs the entries' boom angles)."""
     groups = _instanced_keys(scene)
     instanced = {i for _, _, members in groups for i in members}
     return groups, [i for i in range(len(scene.fleet)) if i not in instanced]
@@ -519,13 +532,13 @@ def _update_fleet(params, old: Scene, new: Scene, mi: ModuleType) -> None:
     loaded = {key.removesuffix(".vertex_positions") for key in params.keys()
               if key.startswith(MERGED_PREFIX) and key.endswith(".vertex_positions")}
     if loaded != {shape_id for shape_id, _, _ in merged_new}:
-        raise NotInPlace("fleet", ("fleet",))  # the entries' parts or the sharing of finishes changed
+        raise Repartition()  # the entries' parts or the sharing of finishes changed
     for shape_id, part, members in merged_new:
         _update_mesh(params, shape_id, merged_buffers([placed[i][part] for i in members]), mi)
         _update_boat_bsdfs(params, {part: boat_bsdfs(subs[members[0]])[part]},
                            {part: boat_bsdfs(subs_new[members[0]])[part]}, prefix=shape_id.removesuffix(part))
     if [members for *_, members in before] != [members for *_, members in after]:
-        raise NotInPlace("fleet", ("fleet",))
+        raise Repartition()
     # The same entries share each shapegroup: a group whose boat changed (its boom angle
     # with the heading, its colours) gets its meshes and BSDF values written in place.
     for k, ((key_a, sub_a, _), (key_b, sub_b, _)) in enumerate(zip(before, after, strict=True)):
@@ -626,6 +639,15 @@ class NotInPlace(ValueError):
     def __init__(self, what: str, candidates: tuple[str, ...]) -> None:
         super().__init__(f"{what} cannot change in place")
         self.candidates = candidates
+
+
+class Repartition(NotInPlace):
+    """The fleet's entries now share their merged meshes or shapegroups differently (a colour
+    made two finishes equal, or different): the scene is loaded again
+    (:meth:`oceanboat.rendering.renderer.Renderer.update` does so; the kernels are reused)."""
+
+    def __init__(self) -> None:
+        super().__init__("the fleet's sharing of meshes", ("fleet",))
 
 
 def _flat(value, prefix: str = "") -> dict:

@@ -127,7 +127,10 @@ class Renderer:
 
     def __init__(self, scene: Scene) -> None:
         _check_scene(scene)
-        scene = world_scene(scene)  # a camera riding the boat or a buoy, placed for water.time
+        self._load(world_scene(scene))  # a camera riding the boat or a buoy, placed for water.time
+
+    def _load(self, scene: Scene) -> None:
+        """Load ``scene`` (in the world frame) into Mitsuba."""
         self.mi = load_mitsuba(scene.render.variant)
         self.scene = scene
         self.memory = memory.check(scene.render)  # where the picture is held (oceanboat.rendering.memory)
@@ -268,7 +271,9 @@ class Renderer:
         heading, colours and pose, the water's time and wind, the sun, the sky
         colours and the camera. Any other change raises a ``fixed_in_place``
         :class:`~oceanboat.scene.errors.ParameterError` naming the parameter: it needs
-        a new Renderer.
+        a new Renderer. A fleet entry's colour that makes its finish equal to another
+        entry's, or no longer equal, changes which entries share a mesh: the scene is then
+        loaded again (:class:`~oceanboat.rendering.mitsuba_scene.Repartition`).
         """
         _check_scene(scene)
         scene = world_scene(scene)
@@ -280,6 +285,11 @@ class Renderer:
         old = self.scene
         try:
             self._light = ms.update_parameters(self.params, old, scene, self.mi, self._light)
+        except ms.Repartition:
+            # An updatable change (a fleet entry's colour) that regroups the fleet's merged
+            # meshes or shapegroups: loaded again, as a new Renderer would be.
+            self._load(scene)
+            return
         except ms.NotInPlace as error:
             with contextlib.suppress(Exception):
                 self._light = ms.update_parameters(self.params, scene, old, self.mi,

@@ -63,17 +63,24 @@ def test_without_boats_the_grid_keeps_nothing(mi):
 def test_the_grid_changes_no_pixel_of_a_fleet(mi):
     """Whitted with and without the grid: the same picture, bit for bit (the grid only spares
     slab tests that would have missed)."""
+    from oceanboat.plugins.scene_reads import boat_boxes
     from oceanboat.rendering import mitsuba_scene as ms
     from oceanboat.rendering.renderer import Renderer
     from oceanboat.scene.model import scene_from_dict
 
+    twin = {"model": "sloop", "heading": 40.0}
     scene = scene_from_dict({
         "render": {"width": 160, "height": 90, "spp": 4},
         "camera": {"position": [-30.0, 2.0, 0.0], "target": [0.0, -1.0, 0.0], "fov": 50.0},
         "boat": {"model": "sloop", "heading": 10.0, "position": [0.0, -6.0]},
-        "fleet": [{"model": "sloop", "heading": 40.0, "position": [5.0, 8.0]},
-                  {"model": "seed", "position": [25.0, -2.0]}]})
+        "fleet": [{**twin, "position": [5.0, 8.0]}, {**twin, "position": [30.0, 2.0]},
+                  {"model": "seed", "position": [25.0, -12.0]}]})
     renderer = Renderer(scene)
+    # The twins share merged meshes (boats2-3_…): their boxes come apart, one per boat.
+    assert any(s.id().startswith("boats2-3_") for s in renderer.mi_scene.shapes())
+    boxes, _ = boat_boxes(renderer.mi_scene)
+    centres = sorted(round(float((b.min.x[0] + b.max.x[0]) / 2)) for b in boxes)
+    assert len(boxes) == 4 and all(abs(c - x) < 6 for c, x in zip(centres, [0, 5, 25, 30], strict=True))
     props = ms.integrator_dict(scene, ms.lighting(scene, mi))
     images = [np.asarray(mi.render(renderer.mi_scene, integrator=mi.load_dict({**props, "box_grid": grid}),
                                    seed=3, spp=4)) for grid in (True, False)]
