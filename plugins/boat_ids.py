@@ -4,7 +4,7 @@ looks a hit's boat up in. Mitsuba is imported only by the functions that take a 
 * A shape id ``boat_…`` is boat 1 (the ``boat`` group); ``boat7`` is fleet entry 5's
   instance, boat 7 (:func:`boat_number`).
 * A fleet's world-frame meshes each hold one part of several boats of the same size and
-  finish (:func:`oceanboat.rendering.mitsuba_scene.merged_parts`), one boat's vertices and
+  finish (:func:`oceanboat.rendering.mitsuba_fleet.merged_parts`), one boat's vertices and
   faces after the other's, each boat as many as the next. Their ids name the boats in
   order: ``boats2-20_hull``, ``boats2.5-7_sails`` (:func:`merged_shape_id`,
   :func:`merged_numbers`).

@@ -55,8 +55,9 @@ def test_identical_boats_share_one_shapegroup_past_the_triangle_budget(mi, monke
     """Below ``INSTANCE_TRIANGLES`` every entry's parts are world-frame meshes, one per part and
     finish (Embree traverses them faster); past it, identical boats are one shapegroup instanced
     per entry."""
+    from oceanboat.boat.posed_meshes import boat_shapes
     from oceanboat.boat.scene_boat import boat_parts, fleet_scenes
-    from oceanboat.rendering import mitsuba_scene as ms
+    from oceanboat.rendering import mitsuba_fleet as ms
 
     entry = {"model": "sloop", "heading": 10.0}
     scene = scene_from_dict({"fleet": [{**entry, "position": [float(10 * i), 30.0]} for i in range(5)]
@@ -71,7 +72,7 @@ def test_identical_boats_share_one_shapegroup_past_the_triangle_budget(mi, monke
     assert sorted(k.split("_")[0] for k in entries if k.endswith("_sails")) == ["boats2-6"]
     assert "boats7_sail" in entries  # the seed boat's
     sails = entries["boats2-6_sails"]
-    one = ms.boat_shapes(fleet_scenes(scene)[0])["sails"]
+    one = boat_shapes(fleet_scenes(scene)[0])["sails"]
     assert (sails.vertex_count(), sails.face_count()) == (5 * len(one.vertices), 5 * len(one.faces))
     np.testing.assert_allclose(np.asarray(sails.vertex_positions_buffer()).reshape(-1, 3)[:len(one.vertices)],
                                one.vertices, atol=1e-5)  # entry 0 first, in the world frame
@@ -89,7 +90,7 @@ def test_identical_boats_share_one_shapegroup_past_the_triangle_budget(mi, monke
 
 def test_fleet_parts_share_a_mesh_only_with_the_same_finish():
     """Sloops whose hulls differ in colour get a hull mesh each, and share the other parts'."""
-    from oceanboat.rendering import mitsuba_scene as ms
+    from oceanboat.rendering import mitsuba_fleet as ms
 
     entry = {"model": "sloop", "heading": 10.0}
     scene = scene_from_dict({"fleet": [{**entry, "position": [0.0, 30.0]}, {**entry, "position": [20.0, 30.0]},
@@ -105,7 +106,7 @@ def test_fleet_parts_share_a_mesh_only_with_the_same_finish():
 def test_own_meshes_and_instances_render_alike(mi, monkeypatch):
     """The same fleet of identical sloops, as merged world-frame meshes and as instances: the same ids
     and the same picture (up to the rounding of the transforms)."""
-    from oceanboat.rendering import mitsuba_scene as ms
+    from oceanboat.rendering import mitsuba_fleet as ms
     from oceanboat.rendering.renderer import Renderer
 
     scene = scene_from_dict({**TWO, "fleet": [{**TWO["fleet"][0], "position": p}
@@ -125,7 +126,7 @@ def test_own_meshes_and_instances_render_alike(mi, monkeypatch):
 @pytest.mark.parametrize("instanced", [False, True])
 def test_the_fleet_sails_on_in_animations_and_updates_in_place(mi, monkeypatch, instanced):
     from oceanboat.jobs.animation import frame_poses, frame_scene
-    from oceanboat.rendering import mitsuba_scene as ms
+    from oceanboat.rendering import mitsuba_fleet as ms
     from oceanboat.rendering.renderer import Renderer
 
     if instanced:
@@ -186,7 +187,7 @@ def test_a_merged_mesh_id_names_its_boats_in_order():
 def test_a_fleet_colour_change_regroups_the_meshes_and_renders_as_a_new_renderer(mi):
     """Two identical sloops share their meshes; a colour of one that makes its hull its own
     (and back) is still an update (the scene is loaded again), and renders as a fresh Renderer."""
-    from oceanboat.rendering import mitsuba_scene as ms
+    from oceanboat.rendering import mitsuba_fleet as ms
     from oceanboat.rendering.renderer import Renderer
 
     twin = {**TWO["fleet"][0], "sloop": {}}
@@ -211,7 +212,7 @@ def test_boats_that_differ_only_in_a_decoded_texture_do_not_share_a_mesh(tmp_pat
     from PIL import Image
 
     from oceanboat.boat import materials
-    from oceanboat.rendering import mitsuba_scene as ms
+    from oceanboat.rendering import mitsuba_fleet as ms
     from oceanboat.rendering.runtime import load_mitsuba
 
     load_mitsuba()

@@ -111,6 +111,7 @@ from oceanboat.jobs.export_assets import (  # noqa: F401 (moved there; the old n
 from oceanboat.jobs.frames import FolderLock
 from oceanboat.rendering import mitsuba_scene as ms
 from oceanboat.rendering import outputs
+from oceanboat.rendering.mitsuba_fleet import fleet_instance_id
 from oceanboat.rendering.progress import progress_bar
 from oceanboat.rendering.renderer import _check_scene
 from oceanboat.rendering.runtime import load_mitsuba
@@ -436,7 +437,7 @@ def _export_steps(scene: Scene, out: Path, water_map: str, step) -> Path:
     _boat_xml(root, mi, scene, out, "boat_")
 
     for index, sub in enumerate(fleet_scenes(scene)):  # a fleet's boats as plain meshes, world frame
-        _boat_xml(root, mi, sub, out, f"boat{ms.fleet_instance_id(index)}_")
+        _boat_xml(root, mi, sub, out, f"boat{fleet_instance_id(index)}_")
 
     step()
     _write_manifest(out, scene)

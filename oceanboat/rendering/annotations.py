@@ -35,7 +35,8 @@ from oceanboat.boat.mount import world_scene
 from oceanboat.boat.posed_meshes import boat_shapes
 from oceanboat.boat.scene_boat import boat_parts
 from oceanboat.plugins.boat_ids import boat_number_at, boat_number_table, merged_numbers
-from oceanboat.rendering.mitsuba_scene import camera_frame, fleet_groups, fleet_instance_id
+from oceanboat.rendering.mitsuba_fleet import fleet_groups, fleet_instance_id
+from oceanboat.rendering.mitsuba_scene import camera_frame
 from oceanboat.sea.mesh import EARTH_RADIUS, earth_drop, horizon_dip
 
 #: Semantic mask values (LaRS: 0 ignore, 1 obstacle, 2 water, 3 sky); the boats are obstacles.

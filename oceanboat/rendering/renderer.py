@@ -27,6 +27,8 @@ from oceanboat.boat.mount import world_scene
 from oceanboat.rendering import film, memory, outputs
 from oceanboat.rendering import mitsuba_scene as ms
 from oceanboat.rendering.annotations import boat_id_rows
+from oceanboat.rendering.in_place import NotInPlace, Repartition
+from oceanboat.rendering.mitsuba_fleet import settle_fleet
 from oceanboat.rendering.progress import progress_bar
 from oceanboat.rendering.runtime import load_mitsuba
 from oceanboat.rendering.sampling import multijitter_counts
@@ -140,7 +142,7 @@ class Renderer:
         self.mi_scene = self.mi.load_dict(ms.to_mitsuba_dict(scene, self.mi, self._light),
                                           optimize=False)
         self.params = self.mi.traverse(self.mi_scene)
-        ms.settle_fleet(self.params, scene)  # loaded = updated in place, bit for bit
+        settle_fleet(self.params, scene)  # loaded = updated in place, bit for bit
         self._band_sensors: dict = {}  # crop sensors of the bands, by (row, rows, camera)
         # Under `path`, the AOVs come from a Whitted pass: the same geometry, and the
         # water's bumped normal (which Mitsuba's own `aov` integrator cannot see).
@@ -273,7 +275,7 @@ class Renderer:
         :class:`~oceanboat.scene.errors.ParameterError` naming the parameter: it needs
         a new Renderer. A fleet entry's colour that makes its finish equal to another
         entry's, or no longer equal, changes which entries share a mesh: the scene is then
-        loaded again (:class:`~oceanboat.rendering.mitsuba_scene.Repartition`).
+        loaded again (:class:`~oceanboat.rendering.in_place.Repartition`).
         """
         _check_scene(scene)
         scene = world_scene(scene)
@@ -285,12 +287,12 @@ class Renderer:
         old = self.scene
         try:
             self._light = ms.update_parameters(self.params, old, scene, self.mi, self._light)
-        except ms.Repartition:
+        except Repartition:
             # An updatable change (a fleet entry's colour) that regroups the fleet's merged
             # meshes or shapegroups: loaded again, as a new Renderer would be.
             self._load(scene)
             return
-        except ms.NotInPlace as error:
+        except NotInPlace as error:
             with contextlib.suppress(Exception):
                 self._light = ms.update_parameters(self.params, scene, old, self.mi,
                                                    ms.lighting(old, self.mi))
