@@ -32,7 +32,10 @@ Path tracer with aerial perspective (:monosp:`hazy_path`)
      emitter sample whose unshadowed contribution to the pixel c (largest RGB
      component of β·w·f, kW m⁻² sr⁻¹) is below this value traces its shadow ray
      with probability c / threshold and counts c divided by it if traced
-     (unbiased). 0 traces every one, as ``path.cpp``. (Default: 0.005)
+     (unbiased). 0 traces every one, as ``path.cpp``. oceanboat's scenes pass
+     0.1 × the radiance of a white plane under their sun and sky
+     (:func:`oceanboat.sky.lighting.shadow_threshold`).
+     (Default: 0.005)
 
 **Absorbing interiors.** A shape with a ``homogeneous`` interior medium of
 albedo 0 (oceanboat's boat materials with ``attenuation`` > 0, the original's
@@ -192,6 +195,9 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
         self.shadow_threshold = float(props.get("shadow_threshold", 0.005))
         if not self.shadow_threshold >= 0.0:
             raise ValueError(f"hazy_path: shadow_threshold = {self.shadow_threshold}: must be ≥ 0")
+        # Opaque, so that a new sky (an animation's sunset) reuses the compiled kernels.
+        self.m_shadow_threshold = mi.Float(self.shadow_threshold)
+        dr.make_opaque(self.m_shadow_threshold)
         if not self.extinction >= 0.0:
             raise ValueError(f"hazy_path: extinction = {self.extinction}: must be ≥ 0")
         # Opaque, so that a new visibility (Renderer.update) reuses the compiled kernels.
@@ -200,10 +206,13 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
 
     def traverse(self, cb):
         cb.put("extinction", self.m_extinction, mi.ParamFlags.NonDifferentiable)
+        cb.put("shadow_threshold", self.m_shadow_threshold, mi.ParamFlags.NonDifferentiable)
 
     def parameters_changed(self, keys=None):
         dr.make_opaque(self.m_extinction)
         self.extinction = float(self.m_extinction[0])
+        dr.make_opaque(self.m_shadow_threshold)
+        self.shadow_threshold = float(self.m_shadow_threshold[0])
 
     def aov_names(self):
         return []
@@ -239,7 +248,7 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
         contribution = β * mis_em * bsdf_value_em * em_weight
         active_em &= dr.max(contribution) > 0.0
         if self.shadow_threshold > 0.0:
-            keep = dr.minimum(dr.max(contribution) / self.shadow_threshold, 1.0)
+            keep = dr.minimum(dr.max(contribution) / self.m_shadow_threshold, 1.0)
             active_em &= sampler.next_1d() < keep
             contribution /= dr.select(active_em, keep, 1.0)
         # A packet whose samples were all dropped skips the shadow ray.

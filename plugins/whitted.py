@@ -70,6 +70,8 @@ Whitted ray tracer (:monosp:`whitted`)
      rays of the sea away from the sun's glitter, where the glint lobe gives
      almost nothing, and of the weak children (the boat seen in the water). 0
      traces every shadow ray (and draws no random number for it).
+     oceanboat's scenes pass 0.1 × the radiance of a white plane
+     under their sun and sky (:func:`oceanboat.sky.lighting.shadow_threshold`).
      (Default: 0.005)
  * - extinction
    - |float|
@@ -195,6 +197,9 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         self.shadow_threshold = float(props.get("shadow_threshold", 0.005))
         if not self.shadow_threshold >= 0.0:
             raise ValueError(f"whitted: shadow_threshold = {self.shadow_threshold}: must be ≥ 0")
+        # Opaque, so that a new sky (an animation's sunset) reuses the compiled kernels.
+        self.m_shadow_threshold = mi.Float(self.shadow_threshold)
+        dr.make_opaque(self.m_shadow_threshold)
         self.m_ambient = mi.Color3f(_ambient_value(props.get("ambient", 0.0)))
         dr.make_opaque(self.m_ambient)
         self.consistent = bool(props.get("consistent", False))
@@ -216,11 +221,14 @@ class WhittedIntegrator(mi.SamplingIntegrator):
         # ``integrator.ambient.value`` whichever way the ambient was given.
         cb.put("ambient.value", self.m_ambient, mi.ParamFlags.NonDifferentiable)
         cb.put("extinction", self.m_extinction, mi.ParamFlags.NonDifferentiable)
+        cb.put("shadow_threshold", self.m_shadow_threshold, mi.ParamFlags.NonDifferentiable)
 
     def parameters_changed(self, keys=None):
         dr.make_opaque(self.m_ambient)
         dr.make_opaque(self.m_extinction)
         self.extinction = float(self.m_extinction[0])
+        dr.make_opaque(self.m_shadow_threshold)
+        self.shadow_threshold = float(self.m_shadow_threshold[0])
 
     def aov_names(self):
         names = []
@@ -307,7 +315,7 @@ class WhittedIntegrator(mi.SamplingIntegrator):
             f = dr.select(is_glint, f_glint, f)
             value = w_light * f
             if roulette:
-                keep = dr.minimum(_max3(value * beta) / self.shadow_threshold, 1.0)
+                keep = dr.minimum(_max3(value * beta) / self.m_shadow_threshold, 1.0)
                 lit &= roulette[j] < keep
                 value /= dr.select(lit, keep, 1.0)
             s, n_rays = dr.if_stmt((si, ds.p, lit), lit,

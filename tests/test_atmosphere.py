@@ -178,6 +178,59 @@ def test_the_shadow_roulette_keeps_the_picture(mi, agree_within_noise):
     agree_within_noise(picture(0.005, 3), picture(0.0, 1), picture(0.0, 2))
 
 
+def _twilight(**overrides):
+    """The default scene at civil twilight off Sochi (``scenes/twilight.toml``'s sun: 4.6° below
+    the horizon, a sky some 500 times darker than the default's evening)."""
+    return apply_overrides(default_scene(), {
+        "sun.datetime": "2024-07-15T20:25:00+03:00", "sun.latitude": 43.6, "sun.longitude": 39.7,
+        **overrides})
+
+
+def test_the_shadow_roulette_scales_with_the_scenes_light(mi):
+    """The roulette's threshold is a share of the radiance of a white Lambertian plane under the
+    scene's sun and sky, L = (E_sun·sin e + E_sky) / π (Lambert): the same share at noon, in the
+    evening and at twilight, and an animation that takes the sun down writes the new one."""
+    from oceanboat.sky.lighting import SHADOW_ROULETTE_SHARE
+
+    noon = apply_overrides(default_scene(), {"sun.datetime": "2024-07-15T13:00:00+03:00"})
+    scenes = {"evening": default_scene(), "noon": noon, "twilight": _twilight()}
+    thresholds = {}
+    for name, scene in scenes.items():
+        light = ms.lighting(scene, mi)
+        sun_on_plane = light.sun_irradiance * max(light.sun_direction[1], 0.0)
+        sky_on_plane = np.pi * light.deep_water / np.asarray(scene.water.color) - sun_on_plane
+        assert (sky_on_plane > 0.0).all()
+        white = (sun_on_plane + sky_on_plane) / np.pi
+        thresholds[name] = ms.integrator_dict(scene, light)["shadow_threshold"]
+        assert thresholds[name] == pytest.approx(SHADOW_ROULETTE_SHARE * white.max(), rel=1e-6)
+    assert thresholds["noon"] > 3.0 * thresholds["evening"] > 300.0 * thresholds["twilight"]
+    small = {"render.width": 16, "render.height": 9, "render.spp": 1, "render.integrator": "path"}
+    renderer = Renderer(apply_overrides(default_scene(), small))
+    renderer.update(_twilight(**small))
+    fresh = Renderer(_twilight(**small))
+    for r in (renderer, fresh):
+        assert r.params["integrator.shadow_threshold"][0] == pytest.approx(thresholds["twilight"], rel=1e-5)
+
+
+def test_a_twilight_picture_is_not_noisier_for_the_roulette(mi):
+    """At twilight the roulette, scaled to the scene's light, leaves the seed-to-seed noise where
+    tracing every shadow ray leaves it (within 10 %); the first wave's fixed 0.005 kW m⁻² sr⁻¹
+    rouletted nearly every shadow ray of that dark sky (54 % more noise: this test fails with it)."""
+    scene = _twilight(**{"render.width": 64, "render.height": 36, "render.spp": 16, "render.integrator": "path"})
+    renderer = Renderer(scene)
+    params = renderer.params
+
+    def relative_noise(threshold):
+        params["integrator.shadow_threshold"] = threshold
+        params.update()
+        images = np.array([renderer.render(seed=seed).image.mean(axis=-1) for seed in range(1, 7)])
+        return images.std(axis=0, ddof=1).mean() / images.mean()
+
+    scaled = relative_noise(float(ms.shadow_threshold(ms.lighting(scene, mi))))
+    every = relative_noise(0.0)
+    assert scaled < 1.1 * every
+
+
 def test_aerial_perspective_picks_the_integrators(mi):
     scene = default_scene().replace("atmosphere.aerial_perspective", True)
     light = ms.lighting(scene, mi)
@@ -185,7 +238,8 @@ def test_aerial_perspective_picks_the_integrators(mi):
     assert ms.integrator_dict(scene, light)["extinction"] == pytest.approx(beta)
     path = ms.integrator_dict(scene.replace("render.integrator", "path"), light)
     assert path == {"type": "hazy_path", "max_depth": 6, "extinction": pytest.approx(beta),
-                    "absorbing": False}  # no material with Beer–Lambert attenuation
+                    "absorbing": False,  # no material with Beer–Lambert attenuation
+                    "shadow_threshold": pytest.approx(ms.shadow_threshold(light))}
     clear = default_scene().replace("atmosphere.aerial_perspective", False)
     assert ms.integrator_dict(clear.replace("render.integrator", "path"), light)["type"] == "path"
 

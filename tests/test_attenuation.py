@@ -114,8 +114,9 @@ def test_the_seed_materials_take_an_attenuation_and_path_gets_an_absorbing_mediu
     assert ms.integrator_dict(apply_overrides(scene, {"boat.material.attenuation": 0.0}),
                               None)["type"] == "path"  # no absorption: stock path as before
     haze = apply_overrides(scene, {"atmosphere.aerial_perspective": True})
-    assert ms.integrator_dict(haze, None)["type"] == "hazy_path"  # absorbs too
-    assert ms.integrator_dict(haze, None)["absorbing"]
+    light = ms.lighting(haze, mi)  # hazy_path's shadow roulette follows it
+    assert ms.integrator_dict(haze, light)["type"] == "hazy_path"  # absorbs too
+    assert ms.integrator_dict(haze, light)["absorbing"]
     whitted = apply_overrides(scene, {"render.integrator": "whitted"})
     assert ms.path_media(whitted) == {}  # whitted reads the BSDF's attribute
     shape = ms.to_mi_mesh(mi, "boat_hull", ms.boat_shapes(scene)["hull"],

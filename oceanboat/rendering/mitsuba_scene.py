@@ -66,6 +66,7 @@ from oceanboat.sky.atmosphere import extinction_per_metre
 from oceanboat.sky.lighting import (  # noqa: F401 (the translation's inputs, re-exported)
     Lighting,
     lighting,
+    shadow_threshold,
     sky_turbidity,
     sun_radiance,
     sunsky_eval,
@@ -261,6 +262,9 @@ def _visible_sun_radiance(light: Lighting) -> np.ndarray:
 def integrator_dict(scene: Scene, light: Lighting) -> dict:
     """The integrator entry: ``whitted`` (default) or Mitsuba's ``path``.
 
+    Both oceanboat integrators get the shadow rays' roulette threshold of ``light``
+    (:func:`oceanboat.sky.lighting.shadow_threshold`).
+
     With ``atmosphere.aerial_perspective`` both get the Koschmieder extinction
     3.912 / V; under ``path`` that is oceanboat's ``hazy_path`` (stock ``path``
     cannot blend per segment toward the horizon sky).
@@ -270,12 +274,14 @@ def integrator_dict(scene: Scene, light: Lighting) -> dict:
     if r.integrator == "path":
         if extinction > 0.0:
             return {"type": "hazy_path", "max_depth": r.max_depth, "extinction": extinction,
-                    "absorbing": has_absorbing_media(scene)}
+                    "absorbing": has_absorbing_media(scene),
+                    "shadow_threshold": shadow_threshold(light)}
         if has_absorbing_media(scene):  # absorbing interiors: stock path ignores media
             return {"type": "volpath", "max_depth": r.max_depth}
         return {"type": "path", "max_depth": r.max_depth}
     result = {"type": "whitted", "max_depth": r.max_depth, "consistent": r.consistent,
-              "aovs": r.aovs, "ambient": light.ambient.tolist()}
+              "aovs": r.aovs, "ambient": light.ambient.tolist(),
+              "shadow_threshold": shadow_threshold(light)}
     if extinction > 0.0:
         result["extinction"] = extinction
     return result
@@ -390,6 +396,8 @@ def write_sky(params, mi: ModuleType, light: Lighting) -> None:
     params["sky.band"] = opaque(mi.TensorXf, _envmap_data(light.horizon_band, params["sky.band"].shape))
     if "integrator.ambient.value" in params:
         params["integrator.ambient.value"] = mi.Color3f(light.ambient.tolist())
+    if "integrator.shadow_threshold" in params:  # the roulette follows the light's scale
+        params["integrator.shadow_threshold"] = shadow_threshold(light)
 
 
 def _envmap_data(environment: np.ndarray, loaded_shape) -> np.ndarray:

@@ -52,6 +52,10 @@ class Lighting:
     horizon_band
         The sky's horizon band (:func:`oceanboat.sky.envmap.band_directions`, R×B×3,
         kW m⁻² sr⁻¹), which the ``sky_map`` emitter shows next to the map.
+    white_plane
+        RGB radiance of a white Lambertian plane facing up, lit by the sun and the sky:
+        (E_sun·sin e + E_sky) / π (kW m⁻² sr⁻¹); the scale of the scene's light
+        (:func:`shadow_threshold`).
     """
 
     sun_direction: np.ndarray
@@ -63,6 +67,7 @@ class Lighting:
     ambient: np.ndarray
     sun_transmittance: float = 1.0
     horizon_band: np.ndarray | None = None
+    white_plane: np.ndarray | None = None
 
     @property
     def sun_visible(self) -> bool:
@@ -203,7 +208,8 @@ def lighting(scene: Scene, mi: ModuleType | None = None) -> Lighting:
         irradiance = irradiance * t_sun
         sky_irradiance = _upper_irradiance(sky_radiance)
     sun_on_ground = irradiance * max(direction[1], 0.0)
-    deep_water = np.asarray(scene.water.color) * (sun_on_ground + sky_irradiance) / math.pi
+    white_plane = (sun_on_ground + sky_irradiance) / math.pi
+    deep_water = np.asarray(scene.water.color) * white_plane
     deep_below = (skymod.DEEP_WATER_BELOW_SPECTRAL if scene.water.model == "spectral"
                   else skymod.DEEP_WATER_BELOW)
     environment = skymod.bake_environment(sky_radiance, skymod.envmap_directions(width, height),
@@ -211,7 +217,22 @@ def lighting(scene: Scene, mi: ModuleType | None = None) -> Lighting:
     band = skymod.split_sky(sky_radiance, width, height)[1]
     ambient = scene.sky.ambient * sky_irradiance / math.pi
     return Lighting(direction, elevation, irradiance, radius, environment, deep_water, ambient,
-                    t_sun, band)
+                    t_sun, band, white_plane)
+
+
+#: The shadow rays' Russian roulette starts below this fraction of the scene's white plane
+#: (:attr:`Lighting.white_plane`, brightest channel): an emitter sample whose contribution is
+#: smaller traces its shadow ray with a probability in proportion (``shadow_threshold`` of
+#: ``whitted`` and ``hazy_path``; unbiased). 0.1 gives the default scene's 0.0045 kW m⁻² sr⁻¹
+#: (the first wave's fixed 0.005, chosen there for speed); a fixed value rouletted nearly
+#: every shadow ray of a twilight sky 500 times darker.
+SHADOW_ROULETTE_SHARE = 0.1
+
+
+def shadow_threshold(light: Lighting) -> float:
+    """The integrators' ``shadow_threshold`` [kW m⁻² sr⁻¹] for ``light``:
+    :data:`SHADOW_ROULETTE_SHARE` of its white plane's brightest channel (0 in a black scene)."""
+    return SHADOW_ROULETTE_SHARE * float(np.max(light.white_plane))
 
 
 
@@ -220,4 +241,5 @@ def sun_radiance(irradiance: np.ndarray, angular_radius: float) -> np.ndarray:
     return np.asarray(irradiance) / (2.0 * math.pi * (1.0 - math.cos(angular_radius)))
 
 
-__all__ = ["Lighting", "lighting", "sky_turbidity", "sun_radiance", "sunsky_eval", "sunsky_scale"]
+__all__ = ["Lighting", "SHADOW_ROULETTE_SHARE", "lighting", "shadow_threshold", "sky_turbidity", "sun_radiance",
+           "sunsky_eval", "sunsky_scale"]
