@@ -80,6 +80,17 @@ within its seed-to-seed noise). On the default scene's boat at 480×270×32 spp
 no pixel is brighter than three times the boat's median any more (128 of its 9680
 were), the brightest 3× instead of 12×; the render costs 3–6 % more.
 
+Off a surface that lets no light through (no diffuse or glossy transmission in its
+flags: a hull, ``whitted_material`` with kdt = 0) the glitter may lie behind it, and
+then every aimed bounce goes into the surface and ends its path (a quarter of the
+seed boat's paths ended so at its first vertex). There q tapers with the cosine c
+between the glitter's centre (the sun mirrored by a level sea) and the normal on the
+side of ω_i: q = ``GLITTER_SHARE``·clamp((c + m) / 2m, 0, 1), m = ``GLITTER_TAPER``
+(0.5); q is a function of the point, so the mixture stays unbiased. On the default
+scene at 480×270×16 (8 seeds) the seed boat's relative per-pixel noise went from 0.199
+to 0.152 on its sail and from 0.256 to 0.222 on its hull, the sloop's opaque parts from
+0.239 to 0.204 (its translucent sails are unchanged), the means within 1 %.
+
 With ``extinction = 0`` and ``shadow_threshold = 0`` (and no spectral sea, or ``GLITTER_SHARE``
 0) it is Mitsuba's ``path`` (``src/integrators/path.cpp``) step by step — next-event
 estimation for smooth BSDFs, multiple importance sampling against BSDF sampling (power heuristic), Russian roulette on
@@ -117,6 +128,12 @@ DIFFUSE_SPREAD = 1.0
 #: Share q of the bounces off a smooth surface above the sea (a sail, a hull) that are aimed
 #: at the sun's glitter instead of drawn from the BSDF (see the module docstring).
 GLITTER_SHARE = 0.25
+#: Where a surface lets no light through, the share tapers with the cosine c between the
+#: glitter's centre and the surface's normal on the side of ω_i: q = GLITTER_SHARE·w,
+#: w = clamp((c + m) / 2m, 0, 1) with m = GLITTER_TAPER (0.5, ±30°: about the spread of the
+#: aimed directions), so that the bounces aimed into the surface, which end their paths, go
+#: to the BSDF instead where the glitter lies behind it.
+GLITTER_TAPER = 0.5
 
 
 def glitter_proposal(scene):
@@ -226,7 +243,7 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
 
         Returns (β·mis·f·w where the shadow ray is clear, 0 elsewhere; the BSDF sample;
         its weight). Below ``shadow_threshold`` the shadow ray is Russian-rouletted.
-        ``glitter``: (proposal, sun direction, eligible lanes) where the next bounce is drawn
+        ``glitter``: (proposal, sun direction, share q per lane) where the next bounce is drawn
         from the mixture of the BSDF and the glitter proposal (:meth:`_aim_at_glitter`): the
         emitter sample's MIS weight is then taken against the mixture's pdf.
         """
@@ -240,9 +257,10 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
         bsdf_value_em, bsdf_pdf_em, bs, bsdf_weight = bsdf.eval_pdf_sample(
             bsdf_ctx, si, wo, sampler.next_1d(), sampler.next_2d(), active_next)
         if glitter is not None:
-            proposal, sun, eligible = glitter
-            mixed = ((1.0 - GLITTER_SHARE) * bsdf_pdf_em
-                     + GLITTER_SHARE * _glitter_pdf(proposal, sun, eligible, ds.d))
+            proposal, sun, share = glitter
+            eligible = share > 0.0
+            mixed = ((1.0 - share) * bsdf_pdf_em
+                     + share * _glitter_pdf(proposal, sun, eligible, ds.d))
             bsdf_pdf_em = dr.select(eligible, mixed, bsdf_pdf_em)
         mis_em = dr.select(ds.delta, 1.0, _mis_weight(ds.pdf, bsdf_pdf_em))
         contribution = β * mis_em * bsdf_value_em * em_weight
@@ -262,36 +280,45 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
         aimed at the glitter on the eligible lanes where there is a ``proposal``."""
         if proposal is None:
             return self._next_event(scene, sampler, si, bsdf, bsdf_ctx, β, active_next)
-        sun, eligible = self._glitter_lanes(proposal, si, seas, bsdf, active_next)
+        sun, share = self._glitter_lanes(proposal, si, seas, bsdf, active_next)
         # Drawn outside the conditional below, on every live lane: a packet without eligible
         # lanes (the sea, the sky) branches over the proposal's work.
         u_choice, u_facet = sampler.next_1d(active_next), sampler.next_2d(active_next)
         direct, bs, bsdf_weight = self._next_event(scene, sampler, si, bsdf, bsdf_ctx, β,
-                                                   active_next, (proposal, sun, eligible))
+                                                   active_next, (proposal, sun, share))
         bs, bsdf_weight = dr.if_stmt(
-            (si, bsdf, sun, eligible, u_choice, u_facet, bs, bsdf_weight), eligible,
+            (si, bsdf, sun, share, u_choice, u_facet, bs, bsdf_weight), share > 0.0,
             lambda *args: self._aim_at_glitter(proposal, bsdf_ctx, *args),
-            lambda si, bsdf, sun, eligible, u_choice, u_facet, bs, weight: (mi.BSDFSample3f(bs),
-                                                                           mi.Spectrum(weight)),
+            lambda si, bsdf, sun, share, u_choice, u_facet, bs, weight: (mi.BSDFSample3f(bs),
+                                                                        mi.Spectrum(weight)),
             label="hazy_path_glitter")
         return direct, bs, bsdf_weight
 
     @staticmethod
     def _glitter_lanes(proposal, si, seas, bsdf, active):
-        """(the sun's direction from ``si``, the lanes whose next bounce may aim at the glitter:
-        a smooth BSDF that is not the sea's, above the sea's mean level, the sun up)."""
+        """(the sun's direction from ``si``, the share q of the next bounce aimed at the glitter:
+        :data:`GLITTER_SHARE` off a smooth BSDF that is not the sea's, above the sea's mean level,
+        the sun up; tapered by :data:`GLITTER_TAPER` on surfaces without diffuse or glossy
+        transmission; 0 elsewhere)."""
         sun = dr.normalize(proposal[0] - si.p)
         on_sea = mi.Bool(False)
         for sea in seas:
             on_sea |= si.shape == sea
+        flags = bsdf.flags()
         eligible = (active & ~on_sea & (si.p.y > 0.0) & (sun.y > 0.0)
-                    & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Smooth))
-        return sun, eligible
+                    & mi.has_flag(flags, mi.BSDFFlags.Smooth))
+        through = (mi.has_flag(flags, mi.BSDFFlags.DiffuseTransmission)
+                   | mi.has_flag(flags, mi.BSDFFlags.GlossyTransmission))
+        # The glitter's centre: the sun mirrored by a level sea.
+        centre = mi.Vector3f(sun.x, -sun.y, sun.z)
+        facing = dr.dot(centre, si.sh_frame.n) * dr.sign(mi.Frame3f.cos_theta(si.wi))
+        taper = dr.clip((facing + GLITTER_TAPER) / (2.0 * GLITTER_TAPER), 0.0, 1.0)
+        return sun, dr.select(eligible, GLITTER_SHARE * dr.select(through, 1.0, taper), 0.0)
 
     @staticmethod
-    def _aim_at_glitter(proposal, bsdf_ctx, si, bsdf, sun, eligible, u_choice, u_facet, bs, bsdf_weight):
-        """The next bounce drawn from the mixture (1 − q)·BSDF + q·glitter (q = :data:`GLITTER_SHARE`)
-        on the ``eligible`` lanes: a one-sample balance-heuristic MIS estimate, unbiased.
+    def _aim_at_glitter(proposal, bsdf_ctx, si, bsdf, sun, share, u_choice, u_facet, bs, bsdf_weight):
+        """The next bounce drawn from the mixture (1 − q)·BSDF + q·glitter (q = ``share``, per lane)
+        on the lanes where q > 0: a one-sample balance-heuristic MIS estimate, unbiased.
 
         The glitter proposal draws a facet normal h from the sea's Cox–Munk slopes (Beckmann,
         the spectral sea's total ``sigma_u2``, ``sigma_c2`` along and across the wind, around
@@ -300,7 +327,8 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
         a delta one's its weight / (1 − q). Returns the new (sample, weight).
         """
         _, alpha_u, alpha_v, wind_angle = proposal
-        choose = eligible & (u_choice < GLITTER_SHARE)
+        eligible = share > 0.0
+        choose = eligible & (u_choice < share)
         frame = wind_frame(mi.Vector3f(0.0, 1.0, 0.0), wind_angle)
         distr = mi.MicrofacetDistribution(mi.MicrofacetType.Beckmann, alpha_u, alpha_v, False)
         h_local, _ = distr.sample(mi.Vector3f(0.0, 0.0, 1.0), u_facet)
@@ -309,13 +337,13 @@ class HazyPathIntegrator(mi.SamplingIntegrator):
         wo_g = si.to_local(d)
         value_g, pdf_b_g = bsdf.eval_pdf(bsdf_ctx, si, wo_g, choose)
         pdf_g = _glitter_pdf(proposal, sun, eligible, d)
-        mix_g = (1.0 - GLITTER_SHARE) * pdf_b_g + GLITTER_SHARE * pdf_g
+        mix_g = (1.0 - share) * pdf_b_g + share * pdf_g
         weight_g = dr.select(choose & (pdf_g > 0.0) & (mix_g > 0.0), value_g / mix_g, 0.0)
 
         delta = mi.has_flag(bs.sampled_type, mi.BSDFFlags.Delta)
-        mix_b = ((1.0 - GLITTER_SHARE) * bs.pdf
-                 + GLITTER_SHARE * _glitter_pdf(proposal, sun, eligible, si.to_world(bs.wo)))
-        weight_b = dr.select(delta, bsdf_weight / (1.0 - GLITTER_SHARE),
+        mix_b = ((1.0 - share) * bs.pdf
+                 + share * _glitter_pdf(proposal, sun, eligible, si.to_world(bs.wo)))
+        weight_b = dr.select(delta, bsdf_weight / (1.0 - share),
                              dr.select(mix_b > 0.0, bsdf_weight * bs.pdf / mix_b, 0.0))
         keep = eligible & ~choose
         result = mi.BSDFSample3f(bs)

@@ -162,12 +162,19 @@ class WhittedMaterial(AttributeBSDF):
                              mi.BSDFFlags.DeltaReflection | sides,
                              mi.BSDFFlags.DeltaTransmission | sides | mi.BSDFFlags.NonSymmetric,
                              mi.BSDFFlags.DiffuseTransmission | sides]
-        flags = mi.BSDFFlags.Empty
-        for component in self.m_components:
-            flags |= component
-        self.m_flags = flags
+        self._set_flags()
 
     # -- parameters --------------------------------------------------------
+
+    def _set_flags(self):
+        """The BSDF's flags: every component's, but the diffuse transmission only where
+        kdt > 0, so that an integrator can tell a translucent sheet from an opaque surface
+        (``hazy_path`` aims bounces at the sun's glitter behind the first only)."""
+        flags = mi.BSDFFlags.Empty
+        for index, component in enumerate(self.m_components):
+            if index != 4 or float(self.m_kdt[0]) > 0.0:
+                flags |= component
+        self.m_flags = flags
 
     def _make_opaque(self):
         # Opaque scalars are kernel inputs, not literals: editing them does not recompile.
@@ -185,6 +192,7 @@ class WhittedMaterial(AttributeBSDF):
 
     def parameters_changed(self, keys=None):
         self._make_opaque()
+        self._set_flags()
 
     def to_string(self):
         return (f"WhittedMaterial[ka={self.m_ka}, kd={self.m_kd}, ks={self.m_ks}, "

@@ -175,33 +175,44 @@ def _glitter_sea(mi):
     mi.register_bsdf("glitter_sea", lambda props: GlitterSea(props))
 
 
-def _glitter_scene(mi):
-    """A white Lambert wall (x = 0, facing −x) standing on the stub sea (y = 0), a sun 10° up in
-    −x: the sea mirrors it onto the wall, whose own sunlit face the camera at (−3, 1.5, 0) sees."""
+def _wall_normal(turn_deg):
+    """The camera-side normal of the wall turned by ``turn_deg`` about the vertical from facing −x."""
+    turn = math.radians(turn_deg)
+    return np.array([-math.cos(turn), 0.0, math.sin(turn)])
+
+
+def _glitter_scene(mi, turn_deg=0.0):
+    """A white Lambert wall (through (0, 1.5, 0), facing −x, or turned by ``turn_deg`` about the
+    vertical) standing on the stub sea (y = 0), a sun 10° up in −x: the sea mirrors it onto the
+    wall, whose own sunlit face the camera 3 m in front of it sees."""
     distance, radius, elevation = 1.0e4, 50.0, math.radians(10.0)
     radiance = 1.0 / (math.pi * (radius / distance) ** 2)
     t = mi.ScalarTransform4f()
+    camera = np.array([0.0, 1.5, 0.0]) + 3.0 * _wall_normal(turn_deg)
     return mi.load_dict({
         "type": "scene",
         "integrator": {"type": "hazy_path", "max_depth": 3, "shadow_threshold": 0.0},
         "sensor": {"type": "perspective", "fov": 10.0,
-                   "to_world": t.look_at(origin=[-3, 1.5, 0], target=[0, 1.5, 0], up=[0, 1, 0]),
+                   "to_world": t.look_at(origin=camera.tolist(), target=[0, 1.5, 0], up=[0, 1, 0]),
                    "film": {"type": "hdrfilm", "width": 4, "height": 4}},
         "sun": {"type": "sphere", "radius": radius,
                 "center": [-math.cos(elevation) * distance, math.sin(elevation) * distance, 0.0],
                 "emitter": {"type": "area", "radiance": {"type": "rgb", "value": radiance}}},
         "water": {"type": "rectangle", "to_world": t.rotate([1, 0, 0], -90).scale(1000.0),
                   "bsdf": {"type": "glitter_sea"}},
-        "wall": {"type": "rectangle", "to_world": t.translate([0, 1.5, 0]).rotate([0, 1, 0], -90).scale(1.5),
+        "wall": {"type": "rectangle",
+                 "to_world": t.translate([0, 1.5, 0]).rotate([0, 1, 0], -90 + turn_deg).scale(1.5),
                  "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": 0.8}}},
     })
 
 
-def _wall_samples(mi, scene, n=1 << 17):
+def _wall_samples(mi, scene, n=1 << 17, turn_deg=0.0):
     """``n`` estimates of the radiance of the wall's centre (the same camera ray, independent samples)."""
     sampler = mi.load_dict({"type": "independent"})
     sampler.seed(3, n)
-    ray = mi.Ray3f(mi.Point3f(-3.0, 1.5, 0.0), mi.Vector3f(1.0, 0.0, 0.0))
+    normal = _wall_normal(turn_deg)
+    origin = [float(c) for c in np.array([0.0, 1.5, 0.0]) + 3.0 * normal]
+    ray = mi.Ray3f(mi.Point3f(*origin), mi.Vector3f(*[float(c) for c in -normal]))
     ray = mi.Ray3f(ray.o + 0.0 * sampler.next_1d(), ray.d)  # n lanes
     radiance, _, _ = scene.integrator().sample(scene, sampler, ray, None, True)
     return np.asarray(radiance.y, dtype=float)
@@ -232,3 +243,60 @@ def test_bounces_aimed_at_the_glitter_keep_the_mean_and_cut_the_noise(mi):
     error = math.sqrt(aimed.var() / aimed.size + plain.var() / plain.size)
     assert abs(aimed.mean() - plain.mean()) < 4.0 * error
     assert aimed.var() < 0.5 * plain.var()
+
+
+def test_the_share_aimed_at_the_glitter_tapers_off_where_it_lies_behind_an_opaque_surface(mi):
+    """The share q of the bounces aimed at the glitter: ``GLITTER_SHARE`` off a surface facing the
+    glitter's centre (the sun mirrored by a level sea) and off a translucent one whatever its side;
+    half of it edge-on; none off an opaque surface turned away from it (every aimed bounce would
+    go into the surface and end its path), nor off the sea. The wall test above checks that the
+    tapered mixture stays unbiased."""
+    from oceanboat.plugins import hazy_path
+
+    share = hazy_path.GLITTER_SHARE
+    elevation = math.radians(10.0)
+    sun = [-math.cos(elevation) * 1.0e4, math.sin(elevation) * 1.0e4, 0.0]
+    proposal = (mi.Point3f(*sun), mi.Float(0.2), mi.Float(0.17), mi.Float(0.3))
+    glitter = np.array([-math.cos(elevation), -math.sin(elevation), 0.0])  # its centre, from the origin
+    side = np.cross(glitter, [0.0, 1.0, 0.0])
+    side /= np.linalg.norm(side)
+    opaque = mi.load_dict({"type": "whitted_material", "kd": 0.6, "ks": 0.2})
+    sheet = mi.load_dict({"type": "whitted_material", "kd": 0.6, "ks": 0.02, "kdt": 0.2})
+    cloth = mi.load_dict({"type": "sailcloth"})
+    cases = [(opaque, glitter, share), (opaque, -glitter, 0.0), (opaque, side, 0.5 * share),
+             (sheet, -glitter, share), (cloth, -glitter, share), (sheet, glitter, share)]
+    for bsdf, normal, expected in cases:
+        si = dr_interaction(mi, normal)
+        _, q = hazy_path.HazyPathIntegrator._glitter_lanes(proposal, si, [], mi.BSDFPtr(bsdf), mi.Bool(True))
+        assert float(q[0]) == pytest.approx(expected, abs=1e-6), (bsdf, normal)
+
+
+def dr_interaction(mi, normal):
+    """A surface interaction at (0, 1, 0) with the shading normal ``normal``, seen along it."""
+    si = mi.SurfaceInteraction3f()
+    si.p = mi.Point3f(0.0, 1.0, 0.0)
+    normal = [float(c) for c in normal]
+    si.n = mi.Normal3f(*normal)
+    si.sh_frame = mi.Frame3f(mi.Vector3f(*normal))
+    si.wi = mi.Vector3f(0.0, 0.0, 1.0)
+    return si
+
+
+def test_a_wall_edge_on_to_the_glitter_keeps_the_mean(mi):
+    """A wall turned 80° from the glitter (a tapered share q ≈ 0.17 per bounce, varying over the
+    bounces' points): its radiance the same with the proposal as without, within 4 standard
+    errors — the mixture's weights and next-event estimation's MIS use the same q per point."""
+    from oceanboat.plugins import hazy_path
+
+    _glitter_sea(mi)
+    share = hazy_path.GLITTER_SHARE
+    scene = _glitter_scene(mi, turn_deg=80.0)
+    aimed = _wall_samples(mi, scene, turn_deg=80.0)
+    try:
+        hazy_path.GLITTER_SHARE = 0.0  # read when sample() is traced
+        plain = _wall_samples(mi, scene, turn_deg=80.0)
+    finally:
+        hazy_path.GLITTER_SHARE = share
+    assert plain.mean() > 0.0
+    error = math.sqrt(aimed.var() / aimed.size + plain.var() / plain.size)
+    assert abs(aimed.mean() - plain.mean()) < 4.0 * error
