@@ -179,11 +179,11 @@ def test_the_shadow_roulette_keeps_the_picture(mi, agree_within_noise):
 
 
 def _twilight(**overrides):
-    """The default scene at civil twilight off Sochi (``scenes/twilight.toml``'s sun: 4.6° below
-    the horizon, a sky some 500 times darker than the default's evening)."""
+    """The default scene at civil twilight off Sochi (``scenes/twilight.toml``'s sun and air: the
+    sun 4.6° below the horizon, a sky some 600 times darker than the default's evening)."""
     return apply_overrides(default_scene(), {
         "sun.datetime": "2024-07-15T20:25:00+03:00", "sun.latitude": 43.6, "sun.longitude": 39.7,
-        **overrides})
+        "atmosphere.visibility": 20.0, **overrides})
 
 
 def test_the_shadow_roulette_scales_with_the_scenes_light(mi):
@@ -198,11 +198,17 @@ def test_the_shadow_roulette_scales_with_the_scenes_light(mi):
     for name, scene in scenes.items():
         light = ms.lighting(scene, mi)
         sun_on_plane = light.sun_irradiance * max(light.sun_direction[1], 0.0)
-        sky_on_plane = np.pi * light.deep_water / np.asarray(scene.water.color) - sun_on_plane
+        # E_sky = ∫ L cos θ dω over the upper half of the sky map the renderer shows (row j at
+        # the polar angle πj/(H − 1), midpoint sums over rows and columns).
+        sky = light.environment
+        theta = np.pi * np.arange(sky.shape[0]) / (sky.shape[0] - 1)
+        upper = theta < 0.5 * np.pi
+        d_omega = (np.pi / (sky.shape[0] - 1)) * (2.0 * np.pi / sky.shape[1]) * np.sin(theta[upper])
+        sky_on_plane = np.einsum("i,ijc->c", d_omega * np.cos(theta[upper]), sky[upper])
         assert (sky_on_plane > 0.0).all()
         white = (sun_on_plane + sky_on_plane) / np.pi
         thresholds[name] = ms.integrator_dict(scene, light)["shadow_threshold"]
-        assert thresholds[name] == pytest.approx(SHADOW_ROULETTE_SHARE * white.max(), rel=1e-6)
+        assert thresholds[name] == pytest.approx(SHADOW_ROULETTE_SHARE * white.max(), rel=0.01), name
     assert thresholds["noon"] > 3.0 * thresholds["evening"] > 300.0 * thresholds["twilight"]
     small = {"render.width": 16, "render.height": 9, "render.spp": 1, "render.integrator": "path"}
     renderer = Renderer(apply_overrides(default_scene(), small))

@@ -225,7 +225,7 @@ def lighting(scene: Scene, mi: ModuleType | None = None) -> Lighting:
 #: smaller traces its shadow ray with a probability in proportion (``shadow_threshold`` of
 #: ``whitted`` and ``hazy_path``; unbiased). 0.1 gives the default scene's 0.0045 kW m⁻² sr⁻¹
 #: (the first wave's fixed 0.005, chosen there for speed); a fixed value rouletted nearly
-#: every shadow ray of a twilight sky 500 times darker.
+#: every shadow ray of a twilight sky some 600 times darker.
 SHADOW_ROULETTE_SHARE = 0.1
 
 

@@ -283,14 +283,17 @@ def dr_interaction(mi, normal):
 
 
 def test_a_wall_edge_on_to_the_glitter_keeps_the_mean(mi):
-    """A wall turned 80° from the glitter (a tapered share q ≈ 0.17 per bounce, varying over the
-    bounces' points): its radiance the same with the proposal as without, within 4 standard
-    errors — the mixture's weights and next-event estimation's MIS use the same q per point."""
+    """A wall turned 80° from the glitter (a tapered share q ≈ 0.17 at its centre): its radiance the
+    same with the proposal as without, within 4 standard errors, so the sampled bounce's mixture
+    weight uses the tapered q (with the untapered share in it the means differ by 8 standard
+    errors). Next-event estimation's use of q is not seen here: the sun is above the horizon,
+    where the proposal's pdf is 0."""
     from oceanboat.plugins import hazy_path
 
     _glitter_sea(mi)
     share = hazy_path.GLITTER_SHARE
     scene = _glitter_scene(mi, turn_deg=80.0)
+    assert hazy_path.glitter_proposal(scene) is not None
     aimed = _wall_samples(mi, scene, turn_deg=80.0)
     try:
         hazy_path.GLITTER_SHARE = 0.0  # read when sample() is traced
