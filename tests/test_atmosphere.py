@@ -216,6 +216,15 @@ def test_the_shadow_roulette_scales_with_the_scenes_light(mi):
     fresh = Renderer(_twilight(**small))
     for r in (renderer, fresh):
         assert r.params["integrator.shadow_threshold"][0] == pytest.approx(thresholds["twilight"], rel=1e-5)
+    # The Whitted pass that gives the AOVs under `path` follows the light as well.
+    aovs = {**small, "render.aovs": True}
+    renderer = Renderer(apply_overrides(default_scene(), aovs))
+    renderer.update(_twilight(**aovs))
+    for r in (renderer, Renderer(_twilight(**aovs))):
+        aov = mi.traverse(r._aov_integrator)
+        assert aov["shadow_threshold"][0] == pytest.approx(thresholds["twilight"], rel=1e-5)
+        ambient = np.array([float(c) for c in np.ravel(np.asarray(aov["ambient.value"]))])
+        assert ambient == pytest.approx(ms.lighting(_twilight(**aovs), mi).ambient, rel=1e-5)
 
 
 def test_a_twilight_picture_is_not_noisier_for_the_roulette(mi):

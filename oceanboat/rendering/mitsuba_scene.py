@@ -394,10 +394,16 @@ def write_sky(params, mi: ModuleType, light: Lighting) -> None:
     params["sun.emitter.radiance.value"] = mi.Color3f(_visible_sun_radiance(light).tolist())
     params["sky.data"] = opaque(mi.TensorXf, _envmap_data(light.environment, params["sky.data"].shape))
     params["sky.band"] = opaque(mi.TensorXf, _envmap_data(light.horizon_band, params["sky.band"].shape))
-    if "integrator.ambient.value" in params:
-        params["integrator.ambient.value"] = mi.Color3f(light.ambient.tolist())
-    if "integrator.shadow_threshold" in params:  # the roulette follows the light's scale
-        params["integrator.shadow_threshold"] = shadow_threshold(light)
+    write_integrator_light(params, mi, light)
+
+
+def write_integrator_light(params, mi: ModuleType, light: Lighting, prefix: str = "integrator.") -> None:
+    """Write what an oceanboat integrator takes from ``light`` (Whitted's ambient, the shadow
+    roulette's threshold) into ``params``, its keys under ``prefix`` (call ``params.update()`` after)."""
+    if f"{prefix}ambient.value" in params:
+        params[f"{prefix}ambient.value"] = mi.Color3f(light.ambient.tolist())
+    if f"{prefix}shadow_threshold" in params:  # the roulette follows the light's scale
+        params[f"{prefix}shadow_threshold"] = shadow_threshold(light)
 
 
 def _envmap_data(environment: np.ndarray, loaded_shape) -> np.ndarray:

@@ -306,6 +306,10 @@ class Renderer:
                 self._light = ms.update_parameters(self.params, scene, old, self.mi,
                                                    ms.lighting(old, self.mi))
             raise
+        if self._aov_integrator is not None:  # the AOV pass's Whitted follows the light too
+            aov = self.mi.traverse(self._aov_integrator)
+            ms.write_integrator_light(aov, self.mi, self._light, prefix="")
+            aov.update()
         self.scene = scene
 
 
