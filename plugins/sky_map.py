@@ -22,6 +22,11 @@ Lat-long sky with a horizon band (:monosp:`sky_map`)
    - Sine of the band's top elevation (0–1). The bake makes it a row of the
      map, so that the band meets the map without a step. (Default: 0.0491,
      4 rows of a 257-row map)
+ * - fold_above
+   - |float|
+   - Height y [m] above which a point's sampled directions are folded into the
+     upper hemisphere (below). oceanboat passes the sea's highest crest: from
+     above it every direction below the horizon meets the sea. (Default: +∞, off)
 
 Every direction of elevation e with 0 ≤ sin e < ``band_top`` takes its
 radiance from the band — looked up at √(sin e / ``band_top``), so that the
@@ -40,7 +45,15 @@ of ``whitted``'s and ``hazy_path``'s aerial perspective, one 1-D lookup.
 Directions are sampled by an inner ``envmap`` of the map (its luminance
 importance sampling, and its density); the radiance a sample carries is this
 emitter's, so estimates stay unbiased whatever map the sampling was built
-from. Rebuilding that sampling costs more than the rest of an update, so a
+from. From a point above ``fold_above`` a direction drawn below the horizon is
+mirrored up, d → (d_x, −d_y, d_z), and the density becomes the folded one,
+p(d) + p(d_x, −d_y, d_z) on the upper hemisphere and 0 below: next-event
+estimation from the boat then spends no sample on the deep water's glow behind
+the sea (18 % of the sky's samples from the default scene's boat), and the
+lower hemisphere's share spreads over the sky as a defensive term. Directions
+below the horizon are still found by BSDF sampling, whose MIS weight is then 1,
+so the estimate is unbiased whatever ``fold_above`` is; it only decides where
+the folding pays. Rebuilding that sampling costs more than the rest of an update, so a
 new ``data`` rebuilds it only when the map's luminance, normalised, has moved
 by more than :data:`RESAMPLE_CHANGE` (L1) from the map it was built from: in an
 animation whose sun moves, every few frames.
@@ -56,6 +69,8 @@ animation whose sun moves, every few frames.
 """
 
 from __future__ import annotations
+
+import math
 
 import drjit as dr
 import mitsuba as mi
@@ -116,6 +131,8 @@ class SkyMapEmitter(mi.Emitter):
         self.m_band = _padded(band)
         self._texture = _texture(self.m_band)
         self._horizon = _texture(self._horizon_row(), 1)
+        self.m_fold_above = mi.Float(float(props.get("fold_above", math.inf)))
+        dr.make_opaque(self.m_fold_above)
         self.m_flags = mi.EmitterFlags.Infinite | mi.EmitterFlags.SpatiallyVarying
 
     def _horizon_row(self):
@@ -131,8 +148,10 @@ class SkyMapEmitter(mi.Emitter):
         # ``data``: the map as ``envmap`` holds it (W + 2 columns); ``band`` likewise (B + 2).
         cb.put("data", self.m_data, mi.ParamFlags.NonDifferentiable)
         cb.put("band", self.m_band, mi.ParamFlags.NonDifferentiable)
+        cb.put("fold_above", self.m_fold_above, mi.ParamFlags.NonDifferentiable)
 
     def parameters_changed(self, keys=None):
+        dr.make_opaque(self.m_fold_above)
         keys = keys or ["data", "band"]
         if "data" in keys:
             self._map.set_tensor(self.m_data)
@@ -199,8 +218,32 @@ class SkyMapEmitter(mi.Emitter):
     def eval_direction(self, it, ds, active=True):
         return self._radiance(ds.d, active)
 
+    # -- folding the lower hemisphere up (``fold_above``) ---------------------------
+
+    def _folds(self, it, active, width):
+        """The lanes (``width`` of them, whatever the widths of ``it``) whose sampling folds."""
+        return dr.full(mi.Bool, True, width) & active & (it.p.y > self.m_fold_above)
+
+    def _folded_pdf(self, it, d, active):
+        """The inner sampling's density at the direction ``d`` plus at its mirror image below the horizon."""
+        ds = dr.zeros(mi.DirectionSample3f, dr.width(d))
+        ds.d = d
+        pdf = self.inner.pdf_direction(it, ds, active)
+        ds.d = mi.Vector3f(d.x, -d.y, d.z)
+        return pdf + self.inner.pdf_direction(it, ds, active)
+
     def sample_direction(self, it, sample, active=True):
         ds, _ = self.inner.sample_direction(it, sample, active)
+        fold = self._folds(it, active, max(dr.width(ds.d), dr.width(it.p)))
+
+        def folded(d, pdf, fold):
+            d = dr.select(fold & (d.y < 0.0), mi.Vector3f(d.x, -d.y, d.z), d)
+            return d, dr.select(fold, self._folded_pdf(it, d, fold), pdf)
+
+        # A SIMD packet without such lanes (the sea's own vertices) branches over the folding.
+        ds.d, ds.pdf = dr.if_stmt((mi.Vector3f(ds.d), mi.Float(ds.pdf), fold), fold, folded,
+                                  lambda d, pdf, fold: (mi.Vector3f(d), mi.Float(pdf)),
+                                  label="sky_map_fold")
         ds.dist = mi.Float(SKY_DISTANCE)
         ds.p = it.p + ds.d * SKY_DISTANCE
         ds.emitter = mi.EmitterPtr(self)
@@ -209,7 +252,13 @@ class SkyMapEmitter(mi.Emitter):
         return ds, weight
 
     def pdf_direction(self, it, ds, active=True):
-        return self.inner.pdf_direction(it, ds, active)
+        fold = self._folds(it, active, max(dr.width(ds.d), dr.width(it.p)))
+        plain = self.inner.pdf_direction(it, ds, active & ~fold)
+        return dr.if_stmt(
+            (mi.Vector3f(ds.d), fold, plain), fold,
+            lambda d, fold, plain: dr.select(
+                fold, dr.select(d.y < 0.0, 0.0, self._folded_pdf(it, d, fold)), plain),
+            lambda d, fold, plain: mi.Float(plain), label="sky_map_fold_pdf")
 
     def sample_ray(self, time, sample1, sample2, sample3, active=True):
         return self.inner.sample_ray(time, sample1, sample2, sample3, active)

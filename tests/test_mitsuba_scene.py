@@ -141,3 +141,24 @@ def test_round_earth_horizon_dips_by_its_formula(mi, height):
     assert np.all(water[elevation < -dip - 0.5 * pixel])
     assert not np.any(water[elevation > -dip + 0.5 * pixel])
     assert np.isfinite(result.image).all()
+
+
+@pytest.mark.parametrize("model", ["spectral", "noise"])
+def test_the_sky_folds_its_sampling_above_the_seas_highest_crest(mi, model):
+    """``sky.fold_above`` is the loaded sea's highest vertex + ``FOLD_MARGIN`` (the flat noise plane:
+    0 + the margin), and an in-place update of the sea's clock writes what a fresh Renderer has."""
+    scene = apply_overrides(default_scene(), {**TINY, "water.model": model, "render.integrator": "path"})
+    renderer = Renderer(scene)
+    positions = np.asarray(renderer.params["water.vertex_positions"]).reshape(-1, 3)
+    fold = float(renderer.params["sky.fold_above"][0])
+    assert fold == pytest.approx(positions[:, 1].max() + ms.FOLD_MARGIN, abs=1e-5)
+    if model == "noise":
+        assert fold == pytest.approx(ms.FOLD_MARGIN, abs=1e-6)
+        return
+    assert positions[:, 1].max() > 0.2  # waves: their crests are above the mean level
+    later = scene.replace("water.time", scene.water.time + 3.0)
+    renderer.update(later)
+    fresh = Renderer(later)
+    assert float(renderer.params["sky.fold_above"][0]) == pytest.approx(
+        float(fresh.params["sky.fold_above"][0]), abs=1e-6)
+    assert float(renderer.params["sky.fold_above"][0]) != pytest.approx(fold, abs=1e-4)

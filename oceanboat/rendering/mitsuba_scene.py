@@ -204,6 +204,7 @@ def _update_spectral_water(params, old: Scene, new: Scene, mi: ModuleType) -> No
     # (oceanboat.rendering.jit_buffers).
     params["water.vertex_positions"] = opaque(mi.Float, frame.positions.ravel())
     params["water.vertex_texcoords"] = opaque(mi.Float, frame.texcoords.ravel())
+    params["sky.fold_above"] = float(frame.positions[:, 1].max()) + FOLD_MARGIN
     params["water.bsdf.wake"] = opaque(mi.TensorXf, surface.wake_image(frame, new.camera.position[1]))
     for key, value in surface.bsdf_parameters(new, ocean, frame.origin).items():
         if key in ("cascades", "roughness"):
@@ -314,6 +315,7 @@ def to_mitsuba_dict(scene: Scene, mi: ModuleType, light: Lighting | None = None)
         "sky": sky_dict(mi, light),
         "water": water_mesh(mi, scene),
     }
+    result["sky"]["fold_above"] = crest_height(result["water"])
     # The sun is always there, black below the horizon, so that an animation can
     # take it through sunset without reloading the scene.
     result["sun"] = {"type": "sphere", "to_world": sun_transform(mi, scene, light),
@@ -327,6 +329,17 @@ def to_mitsuba_dict(scene: Scene, mi: ModuleType, light: Lighting | None = None)
                                             media.get(part, 0.0))
     result.update(fleet_dict(mi, scene))
     return result
+
+
+#: Above the sea's highest vertex by this much [m] the sky's sampling folds the lower
+#: hemisphere up (``sky_map``'s ``fold_above``): a margin for the float32 positions.
+FOLD_MARGIN = 0.01
+
+
+def crest_height(water) -> float:
+    """``sky_map``'s ``fold_above`` for the loaded sea mesh ``water``: its highest vertex [m] +
+    :data:`FOLD_MARGIN`. From above it every direction below the horizon meets the sea."""
+    return float(water.bbox().max.y) + FOLD_MARGIN
 
 
 def sky_dict(mi: ModuleType, light: Lighting) -> dict:

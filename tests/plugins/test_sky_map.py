@@ -113,3 +113,77 @@ def test_renders_as_envmap_away_from_the_horizon(mi, integrator):
     stock = scene({"type": "envmap", "bitmap": mi.Bitmap(color)})
     a, b = np.array(mi.render(ours, seed=1)), np.array(mi.render(stock, seed=2))
     assert abs(a.mean() / b.mean() - 1.0) < 0.03
+
+
+def _folding_sky(mi, fold_above):
+    emitter, color, band, band_top, _ = _sky(mi)
+    return mi.load_dict({"type": "sky_map", "bitmap": mi.Bitmap(color), "band": mi.Bitmap(band),
+                         "band_top": band_top, "fold_above": fold_above})
+
+
+def test_above_fold_the_sampling_keeps_to_the_upper_hemisphere_and_stays_consistent(mi, rng):
+    """From points above ``fold_above`` every sampled direction is above the horizon; the density
+    that sample_direction reports is pdf_direction's (0 below the horizon) and integrates to 1
+    over the upper hemisphere (E[1/p] = 2π); the weight is radiance / density; and the weights'
+    mean is ∫ L dω over the upper hemisphere (quadrature of the emitter's own radiance). Below
+    ``fold_above`` nothing changes."""
+    import drjit as dr
+
+    emitter = _folding_sky(mi, 1.0)
+    n = 1 << 16
+    it = dr.zeros(mi.Interaction3f, n)
+    it.p = mi.Point3f(0.0, 2.0, 0.0)
+    sample = mi.Point2f(rng.uniform(size=n), rng.uniform(size=n))
+    ds, weight = emitter.sample_direction(it, sample)
+    d = np.stack([np.array(ds.d[i]) for i in range(3)], axis=-1)
+    assert d[:, 1].min() >= 0.0
+    pdf = np.array(emitter.pdf_direction(it, ds))
+    np.testing.assert_allclose(np.array(ds.pdf), pdf, rtol=1e-5)
+    w = np.stack([np.array(weight[i]) for i in range(3)], axis=-1)
+    radiance = _eval(mi, emitter, d)
+    np.testing.assert_allclose(w * pdf[:, None], radiance, rtol=1e-3, atol=1e-6)
+    assert np.mean(1.0 / pdf) == pytest.approx(2.0 * math.pi, rel=0.02)
+    # ∫ L dω over the upper hemisphere by the midpoint rule (elevation × azimuth, 400 × 400).
+    e = (np.arange(400) + 0.5) / 400 * 0.5 * math.pi
+    az = (np.arange(400) + 0.5) / 400 * 2.0 * math.pi
+    E, AZ = np.meshgrid(e, az, indexing="ij")
+    grid = np.stack([np.cos(E) * np.sin(AZ), np.sin(E), np.cos(E) * np.cos(AZ)], axis=-1).reshape(-1, 3)
+    cell = (0.5 * math.pi / 400) * (2.0 * math.pi / 400) * np.cos(E).ravel()
+    expected = (_eval(mi, emitter, grid) * cell[:, None]).sum(axis=0)
+    np.testing.assert_allclose(w.mean(axis=0), expected, rtol=0.02)
+    below = mi.DirectionSample3f(ds)
+    below.d = mi.Vector3f(d[:, 0], -np.maximum(d[:, 1], 1e-3), d[:, 2])
+    assert np.array(emitter.pdf_direction(it, below)).max() == 0.0
+    # Below fold_above: the inner envmap's sampling, lower hemisphere included.
+    it.p = mi.Point3f(0.0, 0.5, 0.0)
+    ds_low, _ = emitter.sample_direction(it, sample)
+    plain, _ = _folding_sky(mi, math.inf).sample_direction(it, sample)
+    np.testing.assert_allclose(np.array(ds_low.pdf), np.array(plain.pdf), rtol=1e-6)
+    assert np.array(ds_low.d[1]).min() < -0.5
+
+
+@pytest.mark.parametrize("integrator", ["path", "hazy_path"])
+def test_folding_keeps_the_picture(mi, integrator):
+    """A Lambert cube standing on a black ground (the sea's stand-in, which blocks the sky below
+    the horizon), lit by the test sky: the same mean with the sampling folded above the ground as
+    without, within 4 standard errors of the difference (64 spp, 6 seeds each)."""
+    def scene(fold_above):
+        t = mi.ScalarTransform4f()
+        return mi.load_dict({
+            "type": "scene", "integrator": {"type": integrator, "max_depth": 3},
+            "sensor": {"type": "perspective", "fov": 30,
+                       "to_world": t.look_at(origin=[3, 2, -3], target=[0, 0.8, 0], up=[0, 1, 0]),
+                       "film": {"type": "hdrfilm", "width": 16, "height": 12},
+                       "sampler": {"type": "independent", "sample_count": 64}},
+            "sky": {"type": "sky_map", "bitmap": mi.Bitmap(_sky(mi)[1]), "band": mi.Bitmap(_sky(mi)[2]),
+                    "band_top": _sky(mi)[3], "fold_above": fold_above},
+            "cube": {"type": "cube", "to_world": t.translate([0, 1.0, 0]).scale(0.6),
+                     "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": 0.7}}},
+            "ground": {"type": "rectangle", "to_world": t.rotate([1, 0, 0], -90).scale(1000),
+                       "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": 0.0}}}})
+
+    folded, plain = scene(0.05), scene(math.inf)
+    a = np.array([np.array(mi.render(folded, seed=s))[..., :3].mean() for s in range(6)])
+    b = np.array([np.array(mi.render(plain, seed=s + 10))[..., :3].mean() for s in range(6)])
+    error = math.sqrt(a.var(ddof=1) / a.size + b.var(ddof=1) / b.size)
+    assert abs(a.mean() - b.mean()) < 4.0 * error
