@@ -204,7 +204,7 @@ def _update_spectral_water(params, old: Scene, new: Scene, mi: ModuleType) -> No
     # (oceanboat.rendering.jit_buffers).
     params["water.vertex_positions"] = opaque(mi.Float, frame.positions.ravel())
     params["water.vertex_texcoords"] = opaque(mi.Float, frame.texcoords.ravel())
-    params["sky.fold_above"] = float(frame.positions[:, 1].max()) + FOLD_MARGIN
+    params["sky.fold_above"] = fold_height(float(frame.positions[:, 1].max()))
     params["water.bsdf.wake"] = opaque(mi.TensorXf, surface.wake_image(frame, new.camera.position[1]))
     for key, value in surface.bsdf_parameters(new, ocean, frame.origin).items():
         if key in ("cascades", "roughness"):
@@ -315,7 +315,7 @@ def to_mitsuba_dict(scene: Scene, mi: ModuleType, light: Lighting | None = None)
         "sky": sky_dict(mi, light),
         "water": water_mesh(mi, scene),
     }
-    result["sky"]["fold_above"] = crest_height(result["water"])
+    result["sky"]["fold_above"] = fold_height(float(result["water"].bbox().max.y))
     # The sun is always there, black below the horizon, so that an animation can
     # take it through sunset without reloading the scene.
     result["sun"] = {"type": "sphere", "to_world": sun_transform(mi, scene, light),
@@ -336,10 +336,10 @@ def to_mitsuba_dict(scene: Scene, mi: ModuleType, light: Lighting | None = None)
 FOLD_MARGIN = 0.01
 
 
-def crest_height(water) -> float:
-    """``sky_map``'s ``fold_above`` for the loaded sea mesh ``water``: its highest vertex [m] +
+def fold_height(crest: float) -> float:
+    """``sky_map``'s ``fold_above`` for a sea whose highest vertex is at ``crest`` [m]: that +
     :data:`FOLD_MARGIN`. From above it every direction below the horizon meets the sea."""
-    return float(water.bbox().max.y) + FOLD_MARGIN
+    return crest + FOLD_MARGIN
 
 
 def sky_dict(mi: ModuleType, light: Lighting) -> dict:

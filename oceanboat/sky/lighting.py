@@ -47,15 +47,15 @@ class Lighting:
         RGB radiance coming up out of deep water (kW m⁻² sr⁻¹).
     ambient
         RGB ambient radiance I_a of the Whitted model (kW m⁻² sr⁻¹).
+    white_plane
+        RGB radiance of a white Lambertian plane facing up, lit by the sun and the sky:
+        (E_sun·sin e + E_sky) / π (kW m⁻² sr⁻¹); the scale of the scene's light
+        (:func:`shadow_threshold`).
     sun_transmittance
         Fraction of the sun's clear-sky beam that passes the fog layer (1 without fog).
     horizon_band
         The sky's horizon band (:func:`oceanboat.sky.envmap.band_directions`, R×B×3,
         kW m⁻² sr⁻¹), which the ``sky_map`` emitter shows next to the map.
-    white_plane
-        RGB radiance of a white Lambertian plane facing up, lit by the sun and the sky:
-        (E_sun·sin e + E_sky) / π (kW m⁻² sr⁻¹); the scale of the scene's light
-        (:func:`shadow_threshold`).
     """
 
     sun_direction: np.ndarray
@@ -65,9 +65,9 @@ class Lighting:
     environment: np.ndarray
     deep_water: np.ndarray
     ambient: np.ndarray
+    white_plane: np.ndarray
     sun_transmittance: float = 1.0
     horizon_band: np.ndarray | None = None
-    white_plane: np.ndarray | None = None
 
     @property
     def sun_visible(self) -> bool:
@@ -217,7 +217,7 @@ def lighting(scene: Scene, mi: ModuleType | None = None) -> Lighting:
     band = skymod.split_sky(sky_radiance, width, height)[1]
     ambient = scene.sky.ambient * sky_irradiance / math.pi
     return Lighting(direction, elevation, irradiance, radius, environment, deep_water, ambient,
-                    t_sun, band, white_plane)
+                    white_plane, t_sun, band)
 
 
 #: The shadow rays' Russian roulette starts below this fraction of the scene's white plane
